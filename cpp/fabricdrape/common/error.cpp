@@ -1,6 +1,7 @@
 #include "fabricdrape/common/error.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cmath>
 #include <sstream>
 
@@ -28,6 +29,12 @@ std::string format_number(double x) {
   char buf[64];
   auto res = std::to_chars(buf, buf + sizeof buf, x);
   return std::string(buf, res.ptr);
+}
+
+std::string format_number(double x, int significant) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", significant, x);
+  return buf;
 }
 
 void ViolationList::add(std::string field, std::string value, std::string rule) {

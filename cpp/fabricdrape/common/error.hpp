@@ -43,6 +43,8 @@ class SimulationError : public std::runtime_error {
 
 /// Formats a double for messages: shortest round-trip form ("3657", "0.096", "nan").
 std::string format_number(double x);
+/// Formats a double with `significant` digits ("%.*g"), for human-facing summaries.
+std::string format_number(double x, int significant);
 
 /// Collects violations while an input is checked, then throws them all at once.
 class ViolationList {

@@ -10,6 +10,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::string num(double x) { return format_number(x); }
+std::string num4(double x) { return format_number(x, 4); }
 
 // Voigt tensor of seed eqs. 7-8 with the symmetric off-diagonal
 // sqrt(p1 p2 A1 A2) / (1 - p1 p2), signed like p1 (docs/fabric-model.md).
@@ -267,15 +268,15 @@ std::vector<std::string> Fabric::warnings() const {
   std::vector<std::string> w;
   const double r = reciprocity_mismatch();
   if (r > kReciprocityWarnThreshold)
-    w.push_back("tensile data are not reciprocal (seed eq. 5): nu1*D2 = " + num(m_.nu1 * m_.D2) +
-                " N/m vs nu2*D1 = " + num(m_.nu2 * m_.D1) + " N/m, " +
-                num(std::round(r * 1000) / 10) +
+    w.push_back("tensile data are not reciprocal (seed eq. 5): nu1*D2 = " + num4(m_.nu1 * m_.D2) +
+                " N/m vs nu2*D1 = " + num4(m_.nu2 * m_.D1) + " N/m, " +
+                format_number(100 * r, 2) +
                 " % apart; the membrane tensor uses sqrt(nu1 nu2 D1 D2)/(1 - nu1 nu2)");
   const double rb = bending_reciprocity_mismatch();
   if (rb > kReciprocityWarnThreshold)
-    w.push_back("bending data are not reciprocal (seed eq. 6): mu1*H2 = " + num(m_.mu1 * m_.H2) +
-                " N*m vs mu2*H1 = " + num(m_.mu2 * m_.H1) + " N*m, " +
-                num(std::round(rb * 1000) / 10) + " % apart");
+    w.push_back("bending data are not reciprocal (seed eq. 6): mu1*H2 = " + num4(m_.mu1 * m_.H2) +
+                " N*m vs mu2*H1 = " + num4(m_.mu2 * m_.H1) + " N*m, " +
+                format_number(100 * rb, 2) + " % apart");
   return w;
 }
 

@@ -1,0 +1,14 @@
+// C++ errors -> Python exceptions. InvalidInput becomes fabricdrape.InvalidInputError, a
+// ValueError; SimulationError becomes fabricdrape.SimulationError, a RuntimeError.
+#include "fabricdrape/common/error.hpp"
+
+#include <pybind11/pybind11.h>
+
+#include "defines.hpp"
+
+namespace py = pybind11;
+
+void define_error(py::module_& m) {
+  py::register_exception<fabricdrape::InvalidInput>(m, "InvalidInputError", PyExc_ValueError);
+  py::register_exception<fabricdrape::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+}

@@ -1,0 +1,9 @@
+// One define_* per bound concept; see bindings/module.cpp.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+void define_error(pybind11::module_& m);
+void define_fabric(pybind11::module_& m);
+void define_cloth_mesh(pybind11::module_& m);
+void define_diagnostics(pybind11::module_& m);

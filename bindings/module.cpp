@@ -1,0 +1,13 @@
+// The pybind11 extension fabricdrape._core. Each concept has its own define_* in a file that
+// mirrors cpp/fabricdrape/<area>/<name>.cpp; this file only wires them together.
+#include <pybind11/pybind11.h>
+
+#include "defines.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "fabricdrape native core (C++). Use the fabricdrape package, not this module.";
+  define_error(m);
+  define_fabric(m);
+  define_cloth_mesh(m);
+  define_diagnostics(m);
+}

@@ -1,0 +1,1 @@
+"""Data files shipped with fabricdrape (the fabric library)."""
