@@ -408,7 +408,7 @@ class _Scene:
 
         centre, radius = _bounding_ball(frame_points)
         if ground:
-            self._add_ground(centre, radius, frame_points, ground_y_m)
+            self._add_ground(centre, radius, frame_points, ground_y_m, grid=not shadows)
 
         self._add_lights()
 
@@ -436,8 +436,9 @@ class _Scene:
             ren.UseFXAAOn()
 
     # ----------------------------------------------------------------------------------------
-    def _add_ground(self, centre, radius, frame_points, ground_y_m):
-        """A large floor plane just below the lowest point, with a faint metric grid."""
+    def _add_ground(self, centre, radius, frame_points, ground_y_m, grid: bool):
+        """A large floor plane just below the lowest point, with a faint metric grid (not
+        with shadows: VTK's shadow-map shaders fail to compile for line primitives)."""
         vtk = self.vtk
         rc, src = vtk["rc"], vtk["src"]
         y = float(frame_points[:, 1].min()) - 2e-3 * radius if ground_y_m is None else float(ground_y_m)
@@ -458,6 +459,8 @@ class _Scene:
         p.SetDiffuse(0.75)
         p.SetSpecular(0.0)
         self.renderer.AddActor(actor)
+        if not grid:
+            return
 
         # Grid lines a hair above the floor (avoids depth fighting), spacing 1/2/5 x 10^k m.
         step = _nice_step(radius / 2.0)
@@ -489,7 +492,7 @@ class _Scene:
         ga.SetMapper(gm)
         gp = ga.GetProperty()
         gp.SetColor(*GRID_COLOR)
-        gp.SetLighting(False)  # opaque (so the shadow passes draw it too), hence no alpha
+        gp.SetLighting(False)
         self.renderer.AddActor(ga)
 
     def _add_lights(self):
@@ -687,7 +690,8 @@ def render_scene(
         ground: draw the floor plane and grid.
         ground_y_m: floor height in metres; None puts it just under the lowest vertex.
         title: text drawn at the top left, or None.
-        shadows: shadow maps for all lights (slower, and no FXAA anti-aliasing).
+        shadows: shadow maps for all lights (slower; no FXAA anti-aliasing, no floor grid,
+            no background gradient).
         backend: "auto" (EGL, then OSMesa), "egl" or "osmesa".
     Returns:
         The Path written.
