@@ -8,8 +8,6 @@ Its covered pixel fraction pi r_px^2 / (W H) must match the rendered one within 
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import math
 import sys
 from pathlib import Path
@@ -17,15 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-try:
-    render = importlib.import_module("fabricdrape.render")
-except ImportError:  # an installed fabricdrape from another tree: test this tree's file
-    _p = Path(__file__).resolve().parents[2] / "py" / "fabricdrape" / "render.py"
-    _spec = importlib.util.spec_from_file_location("fabricdrape_render_under_test", _p)
-    render = importlib.util.module_from_spec(_spec)
-    sys.modules[_spec.name] = render
-    _spec.loader.exec_module(render)
-
+from fabricdrape import render
 
 
 def uv_sphere(radius=1.0, n_lat=48, n_lon=96, centre=(0.0, 0.0, 0.0)):
