@@ -1,0 +1,81 @@
+// Variable-step, variable-order BDF integration of M a = F(t, x, v) with SUNDIALS CVODE.
+//
+// The state is y = [x; v] (2n). Newton's linear systems are solved exactly through the
+// reduced n x n matrix M - gamma C - gamma^2 K (derivation in cvode_integrator.cpp), so the
+// cost per factorisation is that of one sparse n x n factorisation, not 2n x 2n. No SUNDIALS
+// type appears here (pimpl): SUNDIALS lives only inside libfabricdrape_cvode with hidden
+// symbols, because Debian's libSimTKmath exports an older CPodes under the same names.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "fabricdrape/integrate/export.hpp"
+#include "fabricdrape/integrate/integrator_stats.hpp"
+#include "fabricdrape/integrate/second_order_problem.hpp"
+
+namespace fabricdrape {
+
+/// Settings of CvodeIntegrator. The error test is per component
+/// |err_i| <= rtol |y_i| + atol_i with atol_i = atol_position_m for x, atol_velocity_m_s for v.
+struct CvodeOptions {
+  double rtol = 1e-5;               ///< relative tolerance, > 0 (dimensionless)
+  double atol_position_m = 1e-6;    ///< absolute tolerance on positions, > 0, m
+  double atol_velocity_m_s = 1e-5;  ///< absolute tolerance on velocities, > 0, m/s
+  double max_step_s = 0.0;          ///< largest step, s; 0 = unlimited
+  double initial_step_s = 0.0;      ///< first step, s; 0 = CVODE's own estimate
+  long max_num_steps = 100000;      ///< max accepted steps per advance_to() call, > 0
+  int max_order = 5;                ///< max BDF order, 1..5
+};
+
+/// CVODE (BDF, Newton) on a SecondOrderProblem, with a sparse direct solve of the reduced
+/// Newton matrix (SimplicialLDLT if K and C are symmetric, else SparseLU). CVODE decides
+/// when to re-evaluate the Jacobians and refactorise (its linear-solver setup); both happen
+/// only there.
+///
+/// Errors: every CVODE failure throws SimulationError naming the CVODE flag (e.g.
+/// CV_TOO_MUCH_WORK, CV_CONV_FAILURE, CV_ERR_FAILURE, CV_REPTD_RHSFUNC_ERR) with the time and
+/// step size and CVODE's own message (CVODE prints nothing to stderr). An exception thrown by
+/// the problem is rethrown unchanged. In both cases t(), x(), v() still hold the last
+/// accepted state, and the integrator can continue from it (e.g. after reinit()).
+/// ForceStatus::inadmissible and non-finite forces make CVODE retry with a smaller step.
+///
+/// The problem must outlive the integrator. Not copyable; not thread-safe.
+class FABRICDRAPE_CVODE_API CvodeIntegrator {
+ public:
+  /// Starts at t0 (s) with x0 (n, m) and v0 (n, m/s). Throws InvalidInput on wrong sizes,
+  /// non-finite values, non-positive masses or invalid options (all violations at once).
+  CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
+                  const Eigen::Ref<const Eigen::VectorXd>& x0_m,
+                  const Eigen::Ref<const Eigen::VectorXd>& v0_m_s,
+                  const CvodeOptions& options = CvodeOptions());
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  /// Integrates up to exactly t_out (s, >= t()). Internally one CVODE step at a time with
+  /// t_out as stop time (CV_ONE_STEP + CVodeSetStopTime, rather than CV_NORMAL's
+  /// interpolation) so that on_step_accepted sees every accepted state and the final state
+  /// is an integrated one at t_out. Throws SimulationError after max_num_steps steps.
+  void advance_to(double t_out_s);
+
+  /// Takes one CVODE step (CV_ONE_STEP, no stop time) and returns the reached time, s.
+  double step();
+
+  /// Restarts at (t, x, v) (sizes as in the constructor), keeping problem and options;
+  /// CVODE's history (order, step size) and all stats are reset.
+  void reinit(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
+              const Eigen::Ref<const Eigen::VectorXd>& v_m_s);
+
+  double t() const;                ///< time of the last accepted state, s
+  const Eigen::VectorXd& x() const;  ///< positions of the last accepted state, n, m
+  const Eigen::VectorXd& v() const;  ///< velocities of the last accepted state, n, m/s
+  IntegratorStats stats() const;   ///< counters and timings since construction/reinit
+  const CvodeOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace fabricdrape

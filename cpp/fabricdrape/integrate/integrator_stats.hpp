@@ -1,0 +1,27 @@
+// Work counters and timings shared by the time integrators (CvodeIntegrator, ImplicitEuler).
+#pragma once
+
+namespace fabricdrape {
+
+/// Counters since construction or the last reinit(). Counts are events; times are wall-clock
+/// seconds (std::chrono::steady_clock) spent inside the named calls.
+struct IntegratorStats {
+  long steps = 0;                           ///< accepted time steps
+  long rhs_evals = 0;                       ///< calls of SecondOrderProblem::forces
+  long jacobian_evals = 0;                  ///< calls of SecondOrderProblem::force_jacobians
+  long factorizations = 0;                  ///< numeric factorisations of M - g C - g^2 K
+  long ldlt_factorizations = 0;             ///< of which symmetric LDL^T (the rest: LU)
+  long symbolic_analyses = 0;               ///< symbolic analyses (pattern changed or first)
+  long linear_solves = 0;                   ///< back-substitutions with the reduced matrix
+  long nonlinear_iterations = 0;            ///< Newton iterations
+  long nonlinear_convergence_failures = 0;  ///< Newton failures (step retried or error)
+  long error_test_failures = 0;             ///< local error test failures (CVODE only)
+  double last_step_s = 0.0;                 ///< size of the last accepted step, s
+  double current_time_s = 0.0;              ///< time of the last accepted state, s
+  double forces_time_s = 0.0;               ///< wall time in forces(), s
+  double jacobians_time_s = 0.0;            ///< wall time in force_jacobians(), s
+  double factorization_time_s = 0.0;        ///< wall time assembling + factorising, s
+  double solve_time_s = 0.0;                ///< wall time in back-substitutions, s
+};
+
+}  // namespace fabricdrape

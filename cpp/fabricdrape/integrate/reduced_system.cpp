@@ -1,0 +1,115 @@
+#include "fabricdrape/integrate/reduced_system.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+namespace fabricdrape {
+namespace detail {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+bool all_finite(const SparseMatrixD& S) {
+  const double* v = S.valuePtr();
+  const Eigen::Index nnz = S.nonZeros();
+  for (Eigen::Index i = 0; i < nnz; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
+bool is_symmetric(const SparseMatrixD& S, double rel_tol) {
+  if (S.rows() != S.cols()) return false;
+  if (S.nonZeros() == 0) return true;
+  const SparseMatrixD T = S.transpose();
+  const SparseMatrixD D = S - T;
+  double max_s = 0.0, max_d = 0.0;
+  for (Eigen::Index i = 0; i < S.nonZeros(); ++i) max_s = std::max(max_s, std::abs(S.valuePtr()[i]));
+  for (Eigen::Index i = 0; i < D.nonZeros(); ++i) max_d = std::max(max_d, std::abs(D.valuePtr()[i]));
+  return max_d <= rel_tol * max_s;
+}
+
+ReducedSystem::ReducedSystem(const Eigen::VectorXd& masses_kg)
+    : M_(masses_kg.size(), masses_kg.size()), z_tmp_(masses_kg.size()) {
+  M_.reserve(Eigen::VectorXi::Constant(masses_kg.size(), 1));
+  for (Eigen::Index i = 0; i < masses_kg.size(); ++i) M_.insert(i, i) = masses_kg[i];
+  M_.makeCompressed();
+}
+
+bool ReducedSystem::same_pattern_as_analysed() const {
+  if (!analysed_ || analysed_ldlt_ != use_ldlt_) return false;
+  const Eigen::Index n = A_.cols();
+  if (static_cast<Eigen::Index>(outer_.size()) != n + 1) return false;
+  if (static_cast<Eigen::Index>(inner_.size()) != A_.nonZeros()) return false;
+  return std::equal(outer_.begin(), outer_.end(), A_.outerIndexPtr()) &&
+         std::equal(inner_.begin(), inner_.end(), A_.innerIndexPtr());
+}
+
+void ReducedSystem::remember_pattern() {
+  outer_.assign(A_.outerIndexPtr(), A_.outerIndexPtr() + A_.cols() + 1);
+  inner_.assign(A_.innerIndexPtr(), A_.innerIndexPtr() + A_.nonZeros());
+  analysed_ = true;
+  analysed_ldlt_ = use_ldlt_;
+}
+
+bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, double a,
+                              double b, bool symmetric, IntegratorStats& stats) {
+  const auto t0 = Clock::now();
+  // Sparse sums keep the union of the patterns (explicit zeros are not pruned), so the
+  // pattern of A only changes when that of K or C does.
+  if (C.nonZeros() > 0)
+    A_ = M_ - a * C - b * K;
+  else
+    A_ = M_ - b * K;
+  A_.makeCompressed();
+  use_ldlt_ = symmetric;
+  bool ok = false;
+  for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
+    const bool same = same_pattern_as_analysed();
+    if (use_ldlt_) {
+      if (!same) {
+        ldlt_.analyzePattern(A_);
+        ++stats.symbolic_analyses;
+        remember_pattern();
+      }
+      ldlt_.factorize(A_);
+      ++stats.factorizations;
+      ++stats.ldlt_factorizations;
+      ok = ldlt_.info() == Eigen::Success;
+      // LDL^T without pivoting can meet a zero pivot on an indefinite matrix: retry with LU.
+      if (!ok) use_ldlt_ = false;
+    } else {
+      if (!same) {
+        lu_.analyzePattern(A_);
+        ++stats.symbolic_analyses;
+        remember_pattern();
+      }
+      lu_.factorize(A_);
+      ++stats.factorizations;
+      ok = lu_.info() == Eigen::Success;
+      break;
+    }
+  }
+  stats.factorization_time_s += seconds_since(t0);
+  return ok;
+}
+
+bool ReducedSystem::solve(const Eigen::Ref<const Eigen::VectorXd>& r,
+                          Eigen::Ref<Eigen::VectorXd> z, IntegratorStats& stats) {
+  const auto t0 = Clock::now();
+  if (use_ldlt_)
+    z_tmp_ = ldlt_.solve(r);
+  else
+    z_tmp_ = lu_.solve(r);
+  z = z_tmp_;
+  ++stats.linear_solves;
+  stats.solve_time_s += seconds_since(t0);
+  return z_tmp_.allFinite();
+}
+
+}  // namespace detail
+}  // namespace fabricdrape

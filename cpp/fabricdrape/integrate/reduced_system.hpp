@@ -1,0 +1,61 @@
+// Internal to libfabricdrape_cvode (not exported): the reduced n x n Newton matrix
+//   A = M - a C - b K
+// shared by CvodeIntegrator (a = gamma, b = gamma^2) and ImplicitEuler (a = h, b = h^2),
+// with its sparse factorisation. See cvode_integrator.cpp for where this matrix comes from.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <Eigen/SparseLU>
+#include <vector>
+
+#include "fabricdrape/integrate/integrator_stats.hpp"
+
+namespace fabricdrape {
+namespace detail {
+
+using SparseMatrixD = Eigen::SparseMatrix<double>;
+
+/// True if |S - S^T| <= rel_tol * max|S| entry-wise (an empty matrix is symmetric).
+bool is_symmetric(const SparseMatrixD& S, double rel_tol = 1e-12);
+
+/// True if every stored value of S is finite.
+bool all_finite(const SparseMatrixD& S);
+
+/// Assembles and factorises A = diag(masses) - a C - b K, then solves A z = r.
+/// Chooses SimplicialLDLT when `symmetric` (falls back to SparseLU if LDL^T meets a zero
+/// pivot), else SparseLU; redoes the symbolic analysis only when the sparsity pattern of A
+/// or the chosen solver changed. Counts and times go to the given stats.
+class ReducedSystem {
+ public:
+  /// masses: n, kg, > 0.
+  explicit ReducedSystem(const Eigen::VectorXd& masses_kg);
+
+  /// Factorises A for the given K (n x n, N/m), C (n x n or empty, N s/m) and a (s), b (s^2).
+  /// Returns false if the matrix is numerically singular (callers treat it as recoverable).
+  bool factorize(const SparseMatrixD& K, const SparseMatrixD& C, double a, double b,
+                 bool symmetric, IntegratorStats& stats);
+
+  /// z = A^{-1} r (both n); requires a successful factorize(). Returns false if z is not
+  /// finite.
+  bool solve(const Eigen::Ref<const Eigen::VectorXd>& r, Eigen::Ref<Eigen::VectorXd> z,
+             IntegratorStats& stats);
+
+ private:
+  bool same_pattern_as_analysed() const;
+  void remember_pattern();
+
+  SparseMatrixD M_;  // diag(masses), stored as a sparse matrix to add to C and K
+  SparseMatrixD A_;
+  Eigen::SimplicialLDLT<SparseMatrixD> ldlt_;
+  Eigen::SparseLU<SparseMatrixD> lu_;
+  bool use_ldlt_ = false;
+  bool analysed_ = false;
+  bool analysed_ldlt_ = false;
+  std::vector<SparseMatrixD::StorageIndex> outer_, inner_;
+  Eigen::VectorXd z_tmp_;
+};
+
+}  // namespace detail
+}  // namespace fabricdrape

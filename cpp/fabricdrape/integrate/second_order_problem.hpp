@@ -1,0 +1,71 @@
+// The mechanical problem an integrator advances: M a = F(t, x, v).
+//
+// This is the only thing the time integrators (CvodeIntegrator, ImplicitEuler) know about the
+// cloth. It is header-only and free of SUNDIALS so that fabricdrape_core can implement it
+// without seeing CVODE (Debian's libSimTKmath exports SUNDIALS-named symbols; docs/stack.md).
+//
+// Shapes and units (n = num_dofs(), e.g. 3 * #nodes):
+//   t  time, s
+//   x  positions, n, m        (packed like EnergyTerm: node i at x[3i..3i+2])
+//   v  velocities, n, m/s
+//   F  generalised forces, n, N
+//   K  dF/dx, n x n, N/m      (for a conservative force, K = -Hessian of the energy)
+//   C  dF/dv, n x n, N s/m    (for linear viscous damping, C = -damping matrix)
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+
+namespace fabricdrape {
+
+/// Outcome of a force or Jacobian evaluation.
+enum class ForceStatus {
+  ok,            ///< the outputs are filled and finite
+  inadmissible,  ///< the state is not admissible (a node deep inside an obstacle, a NaN, an
+                 ///< inverted element): the integrator must retry with a smaller step
+};
+
+/// Second-order system M a = F(t, x, v) with a constant diagonal (lumped) mass matrix M.
+///
+/// Implementations may cache (hence non-const evaluation methods) but must not keep the
+/// argument references beyond a call: integrators pass views of their internal buffers.
+/// Evaluation methods may throw; the integrators carry the exception across the C solver
+/// and rethrow it unchanged after the solver returned.
+class SecondOrderProblem {
+ public:
+  virtual ~SecondOrderProblem() = default;
+
+  /// Number of degrees of freedom n (> 0); constant for the lifetime of the problem.
+  virtual Eigen::Index num_dofs() const = 0;
+
+  /// Diagonal of the mass matrix M, n entries, kg, all finite and > 0; constant.
+  virtual Eigen::VectorXd masses_kg() const = 0;
+
+  /// Writes F(t, x, v) (n, N) into `F`, which arrives with unspecified contents.
+  /// Returns ForceStatus::inadmissible instead of F when the state is not admissible.
+  virtual ForceStatus forces(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                             const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
+                             Eigen::Ref<Eigen::VectorXd> F_N) = 0;
+
+  /// Fills K = dF/dx (n x n, N/m) and C = dF/dv (n x n, N s/m) at (t, x, v). The matrices
+  /// arrive as left by the previous call (so their storage can be reused) and must be
+  /// resized to n x n; an empty C (no entries) means no velocity dependence. Keeping the
+  /// sparsity pattern unchanged between calls lets the integrators reuse the symbolic
+  /// factorisation. Returns ForceStatus::inadmissible like forces().
+  virtual ForceStatus force_jacobians(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                                      const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
+                                      Eigen::SparseMatrix<double>& K_N_m,
+                                      Eigen::SparseMatrix<double>& C_N_s_m) = 0;
+
+  /// True if K and C are always symmetric (conservative forces, Rayleigh damping): the
+  /// integrators then factorise with a symmetric LDL^T. If false (the default), they test the
+  /// symmetry of every evaluated K and C and use LU when either is not symmetric.
+  virtual bool jacobians_symmetric() const { return false; }
+
+  /// Called once per accepted step with the accepted state (t in s, x n in m, v n in m/s),
+  /// e.g. to update contact anchors or a progress display. Never called for trial states.
+  virtual void on_step_accepted(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                                const Eigen::Ref<const Eigen::VectorXd>& v_m_s) {}
+};
+
+}  // namespace fabricdrape
