@@ -395,10 +395,13 @@ void CvodeIntegrator::advance_to(double t_out_s) {
   }
 }
 
-double CvodeIntegrator::step() {
+double CvodeIntegrator::step(double horizon_s) {
   Impl& s = *impl_;
+  if (!(std::isfinite(horizon_s) && horizon_s > 0))
+    throw InvalidInput("CvodeIntegrator::step",
+                       {{"horizon_s", format_number(horizon_s) + " s", "must be finite and > 0 s"}});
   s.check(CVodeSetStopTime(s.cvode, kNoStopTime), "CVodeSetStopTime");
-  const int flag = s.one_step(kNoStopTime);
+  const int flag = s.one_step(s.t + horizon_s);
   if (flag < 0) s.fail(flag, "step");
   return s.t;
 }

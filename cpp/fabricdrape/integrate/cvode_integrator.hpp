@@ -60,7 +60,10 @@ class FABRICDRAPE_CVODE_API CvodeIntegrator {
   void advance_to(double t_out_s);
 
   /// Takes one CVODE step (CV_ONE_STEP, no stop time) and returns the reached time, s.
-  double step();
+  /// `horizon_s` (> 0) is how far the caller expects to integrate; CVODE uses it only to
+  /// estimate the very first step size when options.initial_step_s is 0 (with no horizon
+  /// its estimate is unbounded).
+  double step(double horizon_s = 1.0);
 
   /// Restarts at (t, x, v) (sizes as in the constructor), keeping problem and options;
   /// CVODE's history (order, step size) and all stats are reset.

@@ -1,0 +1,300 @@
+// Tests of CvodeIntegrator against analytic / independent solutions, its error paths, and
+// the symbol isolation of libfabricdrape_cvode.
+#include "fabricdrape/integrate/cvode_integrator.hpp"
+
+#include <dlfcn.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "fabricdrape/common/error.hpp"
+#include "fabricdrape/integrate/sundials_info.hpp"
+#include "integrate/test_problems.hpp"
+
+namespace fabricdrape {
+namespace {
+
+using namespace testing_problems;
+using Eigen::VectorXd;
+
+CvodeOptions tight() {
+  CvodeOptions o;
+  o.rtol = 1e-8;
+  o.atol_position_m = 1e-10;
+  o.atol_velocity_m_s = 1e-10;
+  return o;
+}
+
+// Three independent oscillators: omega = sqrt(k/m) = 5, 5, 4 rad/s.
+LinearProblem harmonic(bool declare_symmetric) {
+  VectorXd m(3);
+  m << 1.0, 2.0, 0.5;
+  return LinearProblem(m, diagonal({25.0, 50.0, 8.0}), SparseMatrixD(3, 3), VectorXd::Zero(3),
+                       declare_symmetric);
+}
+
+TEST(CvodeIntegrator, HarmonicOscillatorMatchesCosSin) {
+  LinearProblem p = harmonic(false);  // symmetry detected numerically
+  VectorXd x0(3), v0(3);
+  x0 << 1.0, 0.5, -0.2;
+  v0 << 0.0, 1.0, 0.0;
+  const VectorXd omega = (VectorXd(3) << 5.0, 5.0, 4.0).finished();
+  CvodeIntegrator cv(p, 0.0, x0, v0, tight());
+  double worst = 0.0;
+  for (double t : {0.5, 1.0, 2.0, 3.5, 5.0}) {
+    cv.advance_to(t);
+    ASSERT_DOUBLE_EQ(cv.t(), t);
+    for (int i = 0; i < 3; ++i) {
+      const double xe = x0[i] * std::cos(omega[i] * t) + v0[i] / omega[i] * std::sin(omega[i] * t);
+      const double ve = -x0[i] * omega[i] * std::sin(omega[i] * t) + v0[i] * std::cos(omega[i] * t);
+      const double amp = std::hypot(x0[i], v0[i] / omega[i]);
+      worst = std::max(worst, std::abs(cv.x()[i] - xe) / amp);
+      worst = std::max(worst, std::abs(cv.v()[i] - ve) / (amp * omega[i]));
+    }
+  }
+  // rtol 1e-8 per step; global error over 5 s (4 periods) stays below 1e-6 of the amplitude.
+  EXPECT_LT(worst, 1e-6);
+  const IntegratorStats s = cv.stats();
+  EXPECT_EQ(p.accepted, s.steps);  // the hook saw every accepted step
+  EXPECT_TRUE(p.monotone);
+  EXPECT_GT(s.factorizations, 0);
+  EXPECT_EQ(s.ldlt_factorizations, s.factorizations);  // symmetric: LDL^T only
+  EXPECT_LT(s.jacobian_evals, s.steps);                // CVODE reuses Jacobians
+  EXPECT_GE(s.linear_solves, s.nonlinear_iterations);
+  EXPECT_DOUBLE_EQ(s.current_time_s, 5.0);
+  std::printf("[ harmonic ] rel err %.3g, steps %ld, rhs %ld, jac %ld, fact %ld, solves %ld, "
+              "newton %ld, ncf %ld, etf %ld\n",
+              worst, s.steps, s.rhs_evals, s.jacobian_evals, s.factorizations, s.linear_solves,
+              s.nonlinear_iterations, s.nonlinear_convergence_failures, s.error_test_failures);
+}
+
+TEST(CvodeIntegrator, DampedOscillatorMatchesAnalytic) {
+  // m = 1 kg, k = 100 N/m, c = 2 N s/m: omega0 = 10 rad/s, zeta = 0.1.
+  LinearProblem p(VectorXd::Ones(1), diagonal({100.0}), diagonal({2.0}), VectorXd::Zero(1), true);
+  CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), tight());
+  const double w0 = 10.0, zeta = 0.1, wd = w0 * std::sqrt(1 - zeta * zeta);
+  double worst = 0.0;
+  for (double t = 0.25; t <= 3.0 + 1e-12; t += 0.25) {
+    cv.advance_to(t);
+    const double xe = std::exp(-zeta * w0 * t) * (std::cos(wd * t) + zeta * w0 / wd * std::sin(wd * t));
+    worst = std::max(worst, std::abs(cv.x()[0] - xe));
+  }
+  EXPECT_LT(worst, 1e-6);  // amplitude 1 m
+}
+
+TEST(CvodeIntegrator, StepReturnsIncreasingTimesAndReinitRestarts) {
+  LinearProblem p = harmonic(true);
+  VectorXd x0 = VectorXd::Ones(3), v0 = VectorXd::Zero(3);
+  CvodeIntegrator cv(p, 0.0, x0, v0, tight());
+  double last = 0.0;
+  int n = 0;
+  while (cv.t() < 0.5) {
+    const double t = cv.step();
+    EXPECT_GT(t, last);
+    EXPECT_DOUBLE_EQ(t, cv.t());
+    last = t;
+    ++n;
+  }
+  EXPECT_EQ(cv.stats().steps, n);
+  // Restart from a new state at t = 10 s; compare with the analytic solution from there.
+  cv.reinit(10.0, VectorXd::Zero(3), VectorXd::Ones(3));
+  EXPECT_EQ(cv.stats().steps, 0);
+  cv.advance_to(11.0);
+  EXPECT_NEAR(cv.x()[0], std::sin(5.0) / 5.0, 1e-6);
+  EXPECT_NEAR(cv.x()[2], std::sin(4.0) / 4.0, 1e-6);
+}
+
+TEST(CvodeIntegrator, StiffChainOf1000NodesIsFastAndMatchesModalSolution) {
+  const Eigen::Index n = 1000;
+  const double m = 1e-3, k = 1e5, c = 100.0, g = 9.81;
+  ASSERT_LT(chain_eigen_residual(n), 1e-10);  // the analytic eigenpairs are right
+  const SparseMatrixD T = chain_matrix(n);
+  LinearProblem p(VectorXd::Constant(n, m), k * T, c * T, VectorXd::Constant(n, -m * g), true);
+  CvodeOptions o;
+  o.rtol = 1e-6;
+  o.atol_position_m = 1e-9;
+  o.atol_velocity_m_s = 1e-7;
+  const auto t0 = std::chrono::steady_clock::now();
+  CvodeIntegrator cv(p, 0.0, VectorXd::Zero(n), VectorXd::Zero(n), o);
+  cv.advance_to(1.0);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const VectorXd ref = chain_reference(n, m, k, c, g, 1.0);
+  const double sag = ref.cwiseAbs().maxCoeff();
+  const double err = (cv.x() - ref).lpNorm<Eigen::Infinity>();
+  const IntegratorStats s = cv.stats();
+  std::printf("[ chain ] n %ld, wall %.3f s, steps %ld, rhs %ld, jac %ld, fact %ld (symbolic %ld), "
+              "solves %ld, newton %ld, ncf %ld, etf %ld, last h %.3g s; times: forces %.3f, "
+              "jac %.3f, fact %.3f, solve %.3f s; max err %.3g m of %.3g m\n",
+              static_cast<long>(n), wall, s.steps, s.rhs_evals, s.jacobian_evals, s.factorizations,
+              s.symbolic_analyses, s.linear_solves, s.nonlinear_iterations,
+              s.nonlinear_convergence_failures, s.error_test_failures, s.last_step_s,
+              s.forces_time_s, s.jacobians_time_s, s.factorization_time_s, s.solve_time_s, err, sag);
+  EXPECT_LT(err, 1e-4 * sag);
+  EXPECT_EQ(s.symbolic_analyses, 1);  // constant pattern: one symbolic analysis
+  EXPECT_LT(wall, 2.0);               // stack notes: sparse direct 0.09-0.12 s on this machine
+}
+
+TEST(CvodeIntegrator, NonSymmetricDampingUsesLuAndMatchesMatrixExponential) {
+  // Gyroscopic + viscous damping D = [[c, g], [-g, c]]: dF/dv = -D is not symmetric.
+  SparseMatrixD D(2, 2);
+  D.insert(0, 0) = 0.5;
+  D.insert(0, 1) = 3.0;
+  D.insert(1, 0) = -3.0;
+  D.insert(1, 1) = 0.5;
+  const VectorXd mass = (VectorXd(2) << 1.0, 2.0).finished();
+  LinearProblem p(mass, diagonal({20.0, 60.0}), D, VectorXd::Zero(2), false);
+  const VectorXd x0 = (VectorXd(2) << 1.0, -0.5).finished(), v0 = (VectorXd(2) << 0.0, 2.0).finished();
+  CvodeIntegrator cv(p, 0.0, x0, v0, tight());
+  cv.advance_to(2.0);
+  // Reference: y(t) = exp(A t) y0 with A = [[0, I], [-M^-1 S, -M^-1 D]] (Eigen's Pade expm).
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  A.block<2, 2>(0, 2).setIdentity();
+  Eigen::Matrix2d S = Eigen::Vector2d(20.0, 60.0).asDiagonal();
+  Eigen::Matrix2d Dd = Eigen::Matrix2d(D);
+  Eigen::Matrix2d Minv = mass.cwiseInverse().asDiagonal();
+  A.block<2, 2>(2, 0) = -Minv * S;
+  A.block<2, 2>(2, 2) = -Minv * Dd;
+  Eigen::Vector4d y0;
+  y0 << x0, v0;
+  const Eigen::Matrix4d At = A * 2.0;
+  const Eigen::Vector4d ye = At.exp() * y0;
+  EXPECT_LT((cv.x() - ye.head<2>()).lpNorm<Eigen::Infinity>(), 1e-6);
+  EXPECT_LT((cv.v() - ye.tail<2>()).lpNorm<Eigen::Infinity>(), 1e-5);
+  const IntegratorStats s = cv.stats();
+  EXPECT_GT(s.factorizations, 0);
+  EXPECT_EQ(s.ldlt_factorizations, 0);  // all LU
+}
+
+TEST(CvodeIntegrator, StepsAroundInadmissibleRegion) {
+  BouncingBall p;
+  CvodeOptions o;
+  o.rtol = 1e-7;
+  o.atol_position_m = 1e-9;
+  o.atol_velocity_m_s = 1e-7;
+  o.initial_step_s = 1.0;  // a first trial step that falls deep into the floor
+  CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), o);
+  const double e0 = p.energy(1.0, 0.0);
+  cv.advance_to(2.0);  // about two bounces
+  EXPECT_GT(p.inadmissible_calls, 0);      // trial states were rejected ...
+  EXPECT_EQ(p.accepted_inadmissible, 0);   // ... and never accepted
+  // Elastic penalty contact conserves energy: an independent check of the path.
+  EXPECT_NEAR(p.energy(cv.x()[0], cv.v()[0]), e0, 1e-3 * e0);
+  std::printf("[ bounce ] inadmissible trial evaluations %ld, steps %ld, ncf %ld\n",
+              p.inadmissible_calls, cv.stats().steps, cv.stats().nonlinear_convergence_failures);
+}
+
+TEST(CvodeIntegrator, InadmissibleEverywhereAfterSomeTimeGivesClearError) {
+  FailingOscillator p;
+  p.mode = FailingOscillator::Mode::inadmissible;
+  p.t_fail_s = 0.5;
+  CvodeOptions o = tight();
+  o.max_num_steps = 2000;
+  CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), o);
+  try {
+    cv.advance_to(1.0);
+    FAIL() << "expected SimulationError";
+  } catch (const SimulationError& e) {
+    const std::string msg = e.what();
+    std::printf("[ inadmissible ] %s\n", msg.c_str());
+    EXPECT_NE(msg.find("CV_"), std::string::npos);
+    EXPECT_NE(msg.find("t = "), std::string::npos);
+  }
+  EXPECT_LE(cv.t(), 0.5);
+  EXPECT_GT(cv.t(), 0.45);
+  EXPECT_NEAR(cv.x()[0], std::cos(5.0 * cv.t()), 1e-6);  // the last accepted state
+}
+
+TEST(CvodeIntegrator, ExceptionFromForcesComesOutUnchangedAndStateIsKept) {
+  FailingOscillator p;
+  p.mode = FailingOscillator::Mode::throw_error;
+  p.t_fail_s = 0.3;
+  CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), tight());
+  bool caught = false;
+  try {
+    cv.advance_to(1.0);
+  } catch (const SimulationError&) {
+    ADD_FAILURE() << "the problem's exception was replaced by a SimulationError";
+  } catch (const std::runtime_error& e) {
+    caught = true;
+    EXPECT_NE(std::string(e.what()).find("fixture exploded"), std::string::npos);
+  }
+  EXPECT_TRUE(caught);
+  EXPECT_LE(cv.t(), 0.3);
+  EXPECT_GT(cv.t(), 0.2);
+  EXPECT_NEAR(cv.x()[0], std::cos(5.0 * cv.t()), 1e-6);
+  // The integrator can go on from the kept state once the problem behaves.
+  p.mode = FailingOscillator::Mode::none;
+  cv.advance_to(1.0);
+  EXPECT_NEAR(cv.x()[0], std::cos(5.0), 1e-6);
+}
+
+TEST(CvodeIntegrator, DivergentProblemReportsFlagAndKeepsLastGoodState) {
+  BlowUp p;
+  CvodeOptions o = tight();
+  o.max_num_steps = 500;
+  CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Constant(1, 1.0 / std::sqrt(2.0)), o);
+  try {
+    cv.advance_to(2.0);  // past the blow-up at sqrt(2) s
+    FAIL() << "expected SimulationError";
+  } catch (const SimulationError& e) {
+    const std::string msg = e.what();
+    std::printf("[ blow-up ] %s\n", msg.c_str());
+    EXPECT_NE(msg.find("CV_"), std::string::npos);
+  }
+  EXPECT_LT(cv.t(), std::sqrt(2.0));
+  ASSERT_TRUE(std::isfinite(cv.x()[0]));
+  EXPECT_NEAR(cv.x()[0] / BlowUp::exact_x(cv.t()), 1.0, 1e-3);
+}
+
+TEST(CvodeIntegrator, InvalidInputListsAllViolations) {
+  LinearProblem p = harmonic(true);
+  CvodeOptions o;
+  o.rtol = -1.0;
+  o.max_order = 7;
+  try {
+    CvodeIntegrator cv(p, 0.0, VectorXd::Ones(2), VectorXd::Zero(3), o);
+    FAIL() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(e.violations().size(), 3u);  // x size, rtol, max_order
+  }
+}
+
+// Debian's libSimTKmath exports SUNDIALS-named symbols (docs/stack.md): the CVODE library
+// must neither import nor export any. Locates the library through dladdr on one of its
+// exported functions and runs `nm -D` on it.
+TEST(CvodeIntegrator, LibraryNeitherImportsNorExportsSundialsSymbols) {
+  Dl_info info{};
+  ASSERT_NE(dladdr(reinterpret_cast<void*>(&sundials_version), &info), 0);
+  ASSERT_NE(info.dli_fname, nullptr);
+  const std::string lib = info.dli_fname;
+  ASSERT_NE(lib.find("fabricdrape_cvode"), std::string::npos) << lib;
+  for (const char* which : {"--undefined-only", "--defined-only"}) {
+    const std::string cmd = std::string("nm -D ") + which + " '" + lib + "' 2>&1";
+    FILE* pipe = popen(cmd.c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    char line[4096];
+    int lines = 0;
+    std::string offending;
+    while (std::fgets(line, sizeof line, pipe)) {
+      ++lines;
+      std::string l(line);
+      const auto sp = l.find_last_of(' ');
+      const std::string sym = l.substr(sp + 1);
+      if (sym.rfind("N_V", 0) == 0 || sym.rfind("SUN", 0) == 0 || sym.rfind("CVode", 0) == 0 ||
+          sym.rfind("cvode", 0) == 0)
+        offending += sym;
+    }
+    const int rc = pclose(pipe);
+    ASSERT_EQ(rc, 0) << "nm failed: " << cmd;
+    EXPECT_GT(lines, 0) << which;
+    EXPECT_TRUE(offending.empty()) << which << ":\n" << offending;
+  }
+  EXPECT_EQ(sundials_version().rfind("6.4", 0), 0u);
+}
+
+}  // namespace
+}  // namespace fabricdrape
