@@ -208,6 +208,27 @@ TEST(CvodeIntegrator, InadmissibleEverywhereAfterSomeTimeGivesClearError) {
   EXPECT_NEAR(cv.x()[0], std::cos(5.0 * cv.t()), 1e-6);  // the last accepted state
 }
 
+TEST(CvodeIntegrator, CvodeOwnFailureFlagAndMessageAreReported) {
+  // Inadmissible for every t > 0: CVODE itself gives up on the first step (its own flag,
+  // not the step budget of advance_to) and its message goes into the exception.
+  FailingOscillator p;
+  p.mode = FailingOscillator::Mode::inadmissible;
+  p.t_fail_s = 0.0;
+  CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), tight());
+  try {
+    cv.advance_to(1.0);
+    FAIL() << "expected SimulationError";
+  } catch (const SimulationError& e) {
+    const std::string msg = e.what();
+    std::printf("[ first step ] %s\n", msg.c_str());
+    EXPECT_NE(msg.find("CV_"), std::string::npos);
+    EXPECT_EQ(msg.find("max_num_steps"), std::string::npos);
+    EXPECT_NE(msg.find("CVODE::CVode"), std::string::npos);  // CVODE's own text
+  }
+  EXPECT_EQ(cv.t(), 0.0);
+  EXPECT_EQ(cv.x()[0], 1.0);
+}
+
 TEST(CvodeIntegrator, ExceptionFromForcesComesOutUnchangedAndStateIsKept) {
   FailingOscillator p;
   p.mode = FailingOscillator::Mode::throw_error;
