@@ -1,6 +1,7 @@
 # fabricdrape: orthotropic cloth draping on measured fabric.
 #
 # Targets
+#   fabricdrape_common shared library: error types and formatting, used by all others.
 #   fabricdrape_core   shared library: fabric model, mesh I/O (assimp), collision (CGAL),
 #                      Simbody glue. Speaks Eigen at its interface.
 #   fabricdrape_cvode  shared library: everything that touches SUNDIALS CVODE. It links the
@@ -29,13 +30,19 @@ find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixs
 find_package(CGAL 5.5 REQUIRED CONFIG)
 find_package(assimp 5.2 REQUIRED CONFIG)
 
+# --- fabricdrape_common: errors and formatting shared by every library ----------------------
+file(GLOB_RECURSE FD_COMMON_SOURCES CONFIGURE_DEPENDS cpp/fabricdrape/common/*.cpp)
+add_library(fabricdrape_common SHARED ${FD_COMMON_SOURCES})
+target_include_directories(fabricdrape_common PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp> $<INSTALL_INTERFACE:include>)
+
 # --- fabricdrape_cvode: the only place SUNDIALS is compiled or linked -----------------------
 file(GLOB_RECURSE FD_CVODE_SOURCES CONFIGURE_DEPENDS cpp/fabricdrape/integrate/*.cpp)
 add_library(fabricdrape_cvode SHARED ${FD_CVODE_SOURCES})
 target_include_directories(fabricdrape_cvode PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp> $<INSTALL_INTERFACE:include>)
 target_link_libraries(fabricdrape_cvode
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen fabricdrape_common
   PRIVATE SUNDIALS::cvode_static SUNDIALS::nvecserial_static SUNDIALS::sunmatrixsparse_static)
 set_target_properties(fabricdrape_cvode PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
@@ -44,12 +51,12 @@ target_link_options(fabricdrape_cvode PRIVATE "LINKER:--exclude-libs,ALL")
 
 # --- fabricdrape_core ------------------------------------------------------------------------
 file(GLOB_RECURSE FD_CORE_SOURCES CONFIGURE_DEPENDS cpp/fabricdrape/*.cpp)
-list(FILTER FD_CORE_SOURCES EXCLUDE REGEX ".*/integrate/.*")
+list(FILTER FD_CORE_SOURCES EXCLUDE REGEX ".*/(integrate|common)/.*")
 add_library(fabricdrape_core SHARED ${FD_CORE_SOURCES})
 target_include_directories(fabricdrape_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp> $<INSTALL_INTERFACE:include>)
 target_link_libraries(fabricdrape_core
-  PUBLIC Eigen3::Eigen fabricdrape_cvode SimTKsimbody SimTKmath SimTKcommon
+  PUBLIC Eigen3::Eigen fabricdrape_common fabricdrape_cvode SimTKsimbody SimTKmath SimTKcommon
   PRIVATE CGAL::CGAL assimp::assimp)
 # Debian's Simbody is built without NDEBUG and its State layout depends on it: every file
 # that includes Simbody headers must be compiled with NDEBUG undefined (docs/stack.md).
@@ -67,9 +74,9 @@ if(FABRICDRAPE_PYTHON)
   pybind11_add_module(_core ${FD_BINDING_SOURCES})
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE fabricdrape_core)
-  set_target_properties(_core fabricdrape_core fabricdrape_cvode PROPERTIES
+  set_target_properties(_core fabricdrape_core fabricdrape_cvode fabricdrape_common PROPERTIES
     INSTALL_RPATH "$ORIGIN")
-  install(TARGETS _core fabricdrape_core fabricdrape_cvode
+  install(TARGETS _core fabricdrape_core fabricdrape_cvode fabricdrape_common
     LIBRARY DESTINATION fabricdrape)
 endif()
 

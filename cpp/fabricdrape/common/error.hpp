@@ -10,10 +10,15 @@
 #include <string>
 #include <vector>
 
+// Explicit default visibility: these types are thrown in one shared library (e.g. the
+// hidden-visibility libfabricdrape_cvode) and caught in another, so their type_info must be
+// one and the same.
+#define FABRICDRAPE_COMMON_API __attribute__((visibility("default")))
+
 namespace fabricdrape {
 
 /// One broken rule of an input: which field, what it held, which rule it broke.
-struct Violation {
+struct FABRICDRAPE_COMMON_API Violation {
   std::string field;  ///< name of the input field, e.g. "D1" or "mesh.vertices[3]"
   std::string value;  ///< the offending value as text, with its unit
   std::string rule;   ///< the rule it breaks, e.g. "must be > 0 N/m"
@@ -23,7 +28,7 @@ struct Violation {
 
 /// An input (fabric, mesh, scene option) that breaks one or more rules.
 /// `what()` lists every violation, one per line, after `context`.
-class InvalidInput : public std::invalid_argument {
+class FABRICDRAPE_COMMON_API InvalidInput : public std::invalid_argument {
  public:
   InvalidInput(std::string context, std::vector<Violation> violations);
   const std::string& context() const { return context_; }
@@ -36,18 +41,18 @@ class InvalidInput : public std::invalid_argument {
 
 /// A computation that cannot go on (diverged integration, failed factorisation, a native
 /// library that reported an error). The message names the failing call and its status.
-class SimulationError : public std::runtime_error {
+class FABRICDRAPE_COMMON_API SimulationError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
 /// Formats a double for messages: shortest round-trip form ("3657", "0.096", "nan").
-std::string format_number(double x);
+FABRICDRAPE_COMMON_API std::string format_number(double x);
 /// Formats a double with `significant` digits ("%.*g"), for human-facing summaries.
-std::string format_number(double x, int significant);
+FABRICDRAPE_COMMON_API std::string format_number(double x, int significant);
 
 /// Collects violations while an input is checked, then throws them all at once.
-class ViolationList {
+class FABRICDRAPE_COMMON_API ViolationList {
  public:
   explicit ViolationList(std::string context) : context_(std::move(context)) {}
   void add(std::string field, std::string value, std::string rule);

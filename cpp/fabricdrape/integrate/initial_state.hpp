@@ -3,12 +3,7 @@
 
 #include <Eigen/Core>
 
-// The error types are thrown from this hidden-visibility library and caught outside it:
-// give their type_info/vtables default visibility so that they unify with the copies in
-// fabricdrape_core and user code.
-#pragma GCC visibility push(default)
 #include "fabricdrape/common/error.hpp"
-#pragma GCC visibility pop
 #include "fabricdrape/integrate/second_order_problem.hpp"
 
 namespace fabricdrape {
