@@ -19,7 +19,7 @@
 // s = d/dhat,
 //   b'(d) = -dhat * G(s),   G(s) = 2 (1 - s)(-ln s) + (1 - s)^2 / s   (> 0 on (0, 1)),
 // so kappa = g / (dhat G(s*)). We choose the rest gap s* = 1/2 of dhat = 1 mm:
-// G(1/2) = ln 2 + 1/2 = 1.19315, kappa = 9.80665 / (1e-3 * 1.19315) = 8219.2 1/s^2.
+// G(1/2) = ln 2 + 1/2 = 1.19315, kappa = 9.80665 / (1e-3 * 1.19315) = 8219.1 1/s^2.
 // The contact stiffness there is m kappa b''(d*), b''(d) = -2 ln s + 4 (1 - s)/s + (1 - s)^2/s^2
 // = 6.386 at s = 1/2, i.e. 52,490 1/s^2 per kg (natural frequency 229 rad/s): soft compared
 // with the membrane, so the barrier does not dominate the conditioning. A node carrying n
