@@ -62,6 +62,9 @@ ContactBarrier::ContactBarrier(Eigen::VectorXd node_mass_kg,
   for (Eigen::Index i = 0; i < mass_.size(); ++i)
     if (!(std::isfinite(mass_[i]) && mass_[i] > 0) && bad++ < 10)
       vl.require_positive("node_mass_kg[" + std::to_string(i) + "]", mass_[i], "kg");
+  if (bad > 10)  // keep the message readable: the first ten, then a count
+    vl.add("node_mass_kg", std::to_string(bad - 10) + " more bad entries",
+           "every mass must be a finite number > 0 kg");
   vl.require_positive("params.dhat_m", params_.dhat_m, "m");
   vl.require_non_negative("params.thickness_m", params_.thickness_m, "m");
   vl.require_positive("params.gravity_m_s2", params_.gravity_m_s2, "m/s^2");
