@@ -1,6 +1,13 @@
 // The only translation unit of fabricdrape that includes CGAL (compile cost: see header).
 #include "fabricdrape/collision/triangle_mesh_tree.hpp"
 
+// fabricdrape_core is compiled with -UNDEBUG for Simbody's sake (stack notes, trap 1), which
+// would switch on CGAL's internal assertions in the tree traversal; this file includes no
+// Simbody header, so CGAL's checks are turned off here.
+#ifndef CGAL_NDEBUG
+#define CGAL_NDEBUG
+#endif
+
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
