@@ -91,9 +91,35 @@ TriangleMesh read_mesh(const std::string& path, const ReadOptions& opts) {
   unsigned flags = aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_FindDegenerates |
                    aiProcess_SortByPType;
   if (join) flags |= aiProcess_JoinIdenticalVertices;
-  const aiScene* scene = importer.ReadFile(path, flags);
+  // Read raw first and look for NaN/inf before post-processing: JoinIdenticalVertices'
+  // spatial sort silently merges a NaN vertex into a finite one (measured with assimp 5.2.5:
+  // a face (0, nan-vertex, 2) came back as (0, 0, 1)), so the check must precede it.
+  const aiScene* scene = importer.ReadFile(path, 0);
   if (scene == nullptr || scene->mRootNode == nullptr)
     fail(path, "path", path, std::string("assimp cannot read it: ") + importer.GetErrorString());
+  {
+    ViolationList bad(file_context(path));
+    int count = 0;
+    for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+      const aiMesh* mesh = scene->mMeshes[m];
+      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+        const aiVector3D& a = mesh->mVertices[v];
+        if (std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z)) continue;
+        if (count++ < 10)
+          bad.add("mesh '" + std::string(mesh->mName.C_Str()) + "' vertex " + std::to_string(v),
+                  "(" + format_number(a.x) + ", " + format_number(a.y) + ", " +
+                      format_number(a.z) + ")",
+                  "coordinates must be finite");
+      }
+    }
+    if (count > 10)
+      bad.add("vertices", std::to_string(count) + " non-finite vertices", "(first 10 listed)");
+    if (!bad.empty()) throw MeshFileError(path, bad.violations());
+  }
+  scene = importer.ApplyPostProcessing(flags);
+  if (scene == nullptr || scene->mRootNode == nullptr)
+    fail(path, "path", path,
+         std::string("assimp post-processing failed: ") + importer.GetErrorString());
 
   // Names a selection may use: mesh names and the names of nodes that hold meshes.
   std::vector<std::string> available;
