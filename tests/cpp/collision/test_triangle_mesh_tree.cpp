@@ -9,6 +9,7 @@
 #include <limits>
 #include <random>
 #include <thread>
+#include <ctime>
 
 #include "fabricdrape/collision/pseudo_normals.hpp"
 #include "fabricdrape/common/error.hpp"
@@ -321,15 +322,25 @@ TEST(TriangleMeshTree, TimingOn50kTriangles) {
     near.row(i) = s50.V.row(v) + 0.01 * Eigen::RowVector3d(U(rng), U(rng), U(rng));
     far.row(i) = Eigen::RowVector3d(U(rng), U(rng), U(rng)).normalized() * 1.3;
   }
+  // Thread CPU time as well as wall time: on a shared, loaded machine wall time overstates.
+  const auto cpu = [] {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e6 + ts.tv_nsec * 1e-3;
+  };
   const auto t1 = Clock::now();
+  const double c1 = cpu();
   const SignedDistanceBatch a = tree.signed_distances(near);
   const auto t2 = Clock::now();
+  const double c2 = cpu();
   const SignedDistanceBatch b = tree.signed_distances(far);
   const auto t3 = Clock::now();
+  const double c3 = cpu();
   const double near_us = std::chrono::duration<double, std::micro>(t2 - t1).count() / n;
   const double far_us = std::chrono::duration<double, std::micro>(t3 - t2).count() / n;
-  std::printf("[timing] 50k triangles: build %.3f s, near %.2f us/point, far %.2f us/point\n",
-              build_s, near_us, far_us);
+  std::printf("[timing] 50k triangles: build %.3f s wall; near %.2f us/point wall, %.2f cpu; "
+              "far %.2f us/point wall, %.2f cpu\n",
+              build_s, near_us, (c2 - c1) / n, far_us, (c3 - c2) / n);
   EXPECT_LT(a.distance.cwiseAbs().maxCoeff(), 0.02);
   EXPECT_GT(b.distance.minCoeff(), 0.9);
   EXPECT_LT(build_s, 5.0);
