@@ -1,0 +1,447 @@
+#include "fabricdrape/energy/bending.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <Eigen/SparseCore>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "fabricdrape/cloth/cloth_mesh.hpp"
+#include "fabricdrape/common/error.hpp"
+#include "fabricdrape/fabric/fabric.hpp"
+
+using namespace fabricdrape;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Seed Table II "cotton 1" (H in uN*m -> N*m), bending Poisson ratios neglected (mu = 0)
+// as in the seed; nu2 made reciprocal so that the fabric validates.
+Eigen::Matrix3d cotton1_C_B() {
+  FabricModuli m;
+  m.rho = 0.218;
+  m.D1 = 3475;
+  m.D2 = 2865;
+  m.Ds = 191;
+  m.nu1 = 0.215;
+  m.nu2 = 0.215 * 2865.0 / 3475.0;
+  m.H1 = 87.7e-6;
+  m.H2 = 61.4e-6;
+  m.Hs = 11.42e-6;
+  m.mu1 = 0.0;
+  m.mu2 = 0.0;
+  return Fabric(m).C_bending();
+}
+
+// Pattern coordinates placed flat in the z = 0 plane, packed.
+Eigen::VectorXd flat_state(const ClothMesh& mesh) {
+  const auto& uv = mesh.pattern_uv_m();
+  Eigen::VectorXd x(3 * mesh.num_nodes());
+  for (int i = 0; i < mesh.num_nodes(); ++i) x.segment<3>(3 * i) << uv(i, 0), uv(i, 1), 0.0;
+  return x;
+}
+
+Eigen::MatrixXd dense_hessian(const BendingEnergy& E, const Eigen::VectorXd& x, bool psd) {
+  Triplets t;
+  E.add_hessian(x, t, psd);
+  Eigen::SparseMatrix<double> H(x.size(), x.size());
+  H.setFromTriplets(t.begin(), t.end());
+  return Eigen::MatrixXd(H);
+}
+
+Eigen::VectorXd gradient(const BendingEnergy& E, const Eigen::VectorXd& x) {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+  E.add_gradient(x, g);
+  return g;
+}
+
+// Central-difference check of gradient (from value) and Hessian (from gradient), both with
+// relative Frobenius-norm tolerance `rel_tol`. Step h = 1e-6 * `length_m`.
+void expect_fd_match(const BendingEnergy& E, const Eigen::VectorXd& x, double length_m,
+                     double rel_tol, const std::string& what) {
+  const double h = 1e-6 * length_m;
+  const Eigen::VectorXd g = gradient(E, x);
+  const Eigen::MatrixXd H = dense_hessian(E, x, false);
+  Eigen::VectorXd g_fd(x.size());
+  Eigen::MatrixXd H_fd(x.size(), x.size());
+  for (Eigen::Index k = 0; k < x.size(); ++k) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp(k) += h;
+    xm(k) -= h;
+    g_fd(k) = (E.value(xp) - E.value(xm)) / (2 * h);
+    H_fd.col(k) = (gradient(E, xp) - gradient(E, xm)) / (2 * h);
+  }
+  ASSERT_GT(g.norm(), 0.0) << what;
+  EXPECT_LE((g - g_fd).norm(), rel_tol * g.norm()) << what << ": |g| = " << g.norm();
+  EXPECT_LE((H - H_fd).norm(), rel_tol * H.norm()) << what << ": |H| = " << H.norm();
+  EXPECT_LE((H - H.transpose()).norm(), 1e-12 * H.norm()) << what;
+}
+
+// All-same-diagonal nx x ny rectangle (every cell split along a-d), grain 0: the
+// alternative to make_rectangle's alternating diagonals.
+ClothMesh same_diagonal_rectangle(double sx, double sy, int nx, int ny) {
+  Eigen::MatrixX2d uv(nx * ny, 2);
+  const double dx = sx / (nx - 1), dy = sy / (ny - 1);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) uv.row(j * nx + i) << i * dx, j * dy;
+  Eigen::MatrixX3i F(2 * (nx - 1) * (ny - 1), 3);
+  int f = 0;
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const int a = j * nx + i, b = a + 1, c = a + nx, d = c + 1;
+      F.row(f++) << a, b, d;
+      F.row(f++) << a, d, c;
+    }
+  ClothMesh::Corners rest(F.rows(), 6);
+  for (int t = 0; t < F.rows(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      rest(t, 2 * k) = uv(F(t, k), 0);
+      rest(t, 2 * k + 1) = uv(F(t, k), 1);
+    }
+  const int nf = static_cast<int>(F.rows());
+  return ClothMesh(nx * ny, F, rest, std::vector<int>(nf, 0), {Panel{"same-diagonal", 0.0}}, uv);
+}
+
+// Maps the pattern plane isometrically onto a cylinder of radius R whose axis lies along
+// pattern direction beta (through the sheet centre); the sheet bends towards +z, the side of
+// its normal.
+Eigen::VectorXd on_cylinder(const ClothMesh& mesh, double R, double beta) {
+  const auto& uv = mesh.pattern_uv_m();
+  const Eigen::Vector2d c = 0.5 * (uv.colwise().minCoeff() + uv.colwise().maxCoeff()).transpose();
+  const Eigen::Vector2d a(std::cos(beta), std::sin(beta)), d(-std::sin(beta), std::cos(beta));
+  Eigen::VectorXd x(3 * mesh.num_nodes());
+  for (int i = 0; i < mesh.num_nodes(); ++i) {
+    const Eigen::Vector2d p = uv.row(i).transpose() - c;
+    const double t = p.dot(a), s = p.dot(d);
+    const Eigen::Vector2d xy = t * a + R * std::sin(s / R) * d;
+    x.segment<3>(3 * i) << xy.x(), xy.y(), R * (1.0 - std::cos(s / R));
+  }
+  return x;
+}
+
+// Voigt [k11, k22, 2 k12] in the material frame of a panel with grain `gamma` of a pattern
+// curvature tensor Kp (2x2, 1/m).
+Eigen::Vector3d material_voigt(const Eigen::Matrix2d& Kp, double gamma) {
+  const Eigen::Vector2d w(std::cos(gamma), std::sin(gamma)), f(-std::sin(gamma), std::cos(gamma));
+  return Eigen::Vector3d(w.dot(Kp * w), f.dot(Kp * f), 2.0 * w.dot(Kp * f));
+}
+
+Eigen::VectorXd random_curved_state(const ClothMesh& mesh, double amp_z, double amp_xy,
+                                    unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd x = flat_state(mesh);
+  for (int i = 0; i < mesh.num_nodes(); ++i) {
+    x(3 * i) += amp_xy * u(rng);
+    x(3 * i + 1) += amp_xy * u(rng);
+    x(3 * i + 2) += amp_z * u(rng);
+  }
+  return x;
+}
+
+const HingeFunction kAllHinges[] = {HingeFunction::kAngle, HingeFunction::kSin,
+                                    HingeFunction::kTan};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// Finite differences. Relative tolerance 1e-6 (Frobenius norm) for gradient and Hessian;
+// central differences with h = 1e-6 * mesh size have truncation ~1e-12 and round-off ~1e-10.
+
+TEST(BendingEnergy, FiniteDifferencesRandomStates) {
+  for (double grain : {0.0, 0.6})
+    for (HingeFunction hf : kAllHinges) {
+      const ClothMesh mesh = make_rectangle(0.1, 0.08, 4, 4, grain);
+      const BendingEnergy E(mesh, {cotton1_C_B()}, hf);
+      for (unsigned seed : {1u, 2u}) {
+        const Eigen::VectorXd x = random_curved_state(mesh, 0.01, 0.004, seed);
+        expect_fd_match(E, x, 0.1, 1e-6,
+                        "random, grain " + std::to_string(grain) + " hinge " +
+                            std::to_string(static_cast<int>(hf)));
+      }
+    }
+}
+
+TEST(BendingEnergy, FiniteDifferencesNearlyFlat) {
+  // Out-of-plane noise of 1e-4 * edge length: dihedrals ~1e-4.
+  for (double grain : {0.0, 0.6}) {
+    const ClothMesh mesh = make_rectangle(0.1, 0.1, 4, 4, grain);
+    const BendingEnergy E(mesh, {cotton1_C_B()});
+    const Eigen::VectorXd x = random_curved_state(mesh, 0.033 * 1e-4, 0.002, 7);
+    expect_fd_match(E, x, 0.1, 1e-6, "nearly flat");
+  }
+}
+
+TEST(BendingEnergy, FiniteDifferencesSharplyFolded) {
+  // A 5 x 3 strip folded about the middle column line by 170 degrees (dihedral 170 deg at the
+  // fold hinges), plus noise.
+  for (double grain : {0.0, 0.6})
+    for (HingeFunction hf : kAllHinges) {
+      const ClothMesh mesh = make_rectangle(0.1, 0.05, 5, 3, grain);
+      const BendingEnergy E(mesh, {cotton1_C_B()}, hf);
+      Eigen::VectorXd x = random_curved_state(mesh, 0.0005, 0.0005, 3);
+      const double fold = 170.0 * kPi / 180.0, x0 = 0.05;
+      for (int i = 0; i < mesh.num_nodes(); ++i) {
+        const double px = x(3 * i) - x0;
+        if (px > 0) {
+          x(3 * i) = x0 + px * std::cos(fold);
+          x(3 * i + 2) += px * std::sin(fold);
+        }
+      }
+      // The fold really is sharp: some triangle sees a large curvature.
+      EXPECT_GT(E.curvatures(x).cwiseAbs().maxCoeff(), 20.0);
+      expect_fd_match(E, x, 0.1, 1e-6, "folded, hinge " + std::to_string(static_cast<int>(hf)));
+    }
+}
+
+TEST(BendingEnergy, FiniteDifferencesNearDegenerateAndBoundary) {
+  // Four triangles around a sliver: corner 4 sits 1e-3 of the edge length off edge 0-1, so
+  // triangle (0, 1, 4) has aspect 1e-3. Every triangle has boundary edges.
+  Eigen::MatrixX2d uv(5, 2);
+  uv << 0, 0, 0.02, 0, 0.01, 0.015, 0.01, -0.012, 0.01, 2e-5;
+  Eigen::MatrixX3i F(4, 3);
+  F << 0, 4, 2, 4, 1, 2, 0, 3, 4, 4, 3, 1;
+  ClothMesh::Corners rest(4, 6);
+  for (int t = 0; t < 4; ++t)
+    for (int k = 0; k < 3; ++k) rest.block<1, 2>(t, 2 * k) = uv.row(F(t, k));
+  const ClothMesh mesh(5, F, rest, {0, 0, 0, 0}, {Panel{"sliver", 0.0}}, uv);
+  for (HingeFunction hf : kAllHinges) {
+    const BendingEnergy E(mesh, {cotton1_C_B()}, hf);
+    const Eigen::VectorXd x = random_curved_state(mesh, 0.002, 0.0, 11);
+    expect_fd_match(E, x, 0.02, 1e-6, "sliver");
+  }
+  // Two triangles only (one interior edge, four boundary edges).
+  const ClothMesh two = make_rectangle(0.03, 0.02, 2, 2, 0.6);
+  const BendingEnergy E2(two, {cotton1_C_B()});
+  expect_fd_match(E2, random_curved_state(two, 0.003, 0.001, 5), 0.03, 1e-6, "two triangles");
+}
+
+TEST(BendingEnergy, PsdProjectionGivesPsdBlocks) {
+  const ClothMesh mesh = make_rectangle(0.1, 0.1, 5, 5, 0.6);
+  const BendingEnergy E(mesh, {cotton1_C_B()}, HingeFunction::kSin);
+  const Eigen::VectorXd x = random_curved_state(mesh, 0.03, 0.005, 9);
+  const Eigen::MatrixXd H = dense_hessian(E, x, false);
+  const Eigen::MatrixXd Hp = dense_hessian(E, x, true);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eh(H), ep(Hp);
+  EXPECT_LT(eh.eigenvalues().minCoeff(), -1e-9 * eh.eigenvalues().maxCoeff());  // not convex
+  EXPECT_GT(ep.eigenvalues().minCoeff(), -1e-10 * ep.eigenvalues().maxCoeff());
+}
+
+TEST(BendingEnergy, CoincidentPointsThrowInsteadOfNaN) {
+  const ClothMesh mesh = make_rectangle(0.1, 0.1, 3, 3);
+  const BendingEnergy E(mesh, {cotton1_C_B()});
+  Eigen::VectorXd x = flat_state(mesh);
+  x.segment<3>(3 * 4) = x.segment<3>(3 * 0);  // centre node onto a corner node
+  EXPECT_THROW(E.value(x), SimulationError);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+  EXPECT_THROW(E.add_gradient(x, g), SimulationError);
+  x = flat_state(mesh);
+  x(5) = std::nan("");
+  EXPECT_THROW(E.value(x), SimulationError);
+  EXPECT_THROW(E.value(Eigen::VectorXd::Zero(5)), InvalidInput);
+}
+
+TEST(BendingEnergy, BadTensorsAreRefusedWithNames) {
+  const ClothMesh mesh = make_rectangle(0.1, 0.1, 3, 3);
+  Eigen::Matrix3d bad = cotton1_C_B();
+  bad(0, 0) = -1e-5;
+  try {
+    BendingEnergy E(mesh, {bad, cotton1_C_B()});
+    FAIL();
+  } catch (const InvalidInput& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("C_B_per_panel[0]"), std::string::npos) << w;
+    EXPECT_NE(w.find("one bending tensor per panel"), std::string::npos) << w;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Zero energy states.
+
+TEST(BendingEnergy, FlatAndRigidStatesHaveZeroEnergyAndForce) {
+  const ClothMesh mesh = make_rectangle(0.2, 0.1, 8, 5, 0.6);
+  const BendingEnergy E(mesh, {cotton1_C_B()});
+  Eigen::VectorXd x = random_curved_state(mesh, 0.0, 0.004, 2);  // flat but stretched
+  EXPECT_EQ(E.value(x), 0.0);
+  EXPECT_EQ(gradient(E, x).norm(), 0.0);
+  // A rigid motion of the flat rest state.
+  const Eigen::Matrix3d Q = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).matrix();
+  const Eigen::Vector3d t(0.3, -1.0, 2.0);
+  const Eigen::VectorXd x0 = flat_state(mesh);
+  Eigen::VectorXd xr(x0.size());
+  for (int i = 0; i < mesh.num_nodes(); ++i) xr.segment<3>(3 * i) = Q * x0.segment<3>(3 * i) + t;
+  // Bending energy scale of this sheet at 1/R = 10 1/m: 0.02 m^2 * 1e-4 N*m * 100 = 2e-4 J.
+  EXPECT_LT(E.value(xr), 1e-24);
+  EXPECT_LT(gradient(E, xr).norm(), 1e-9);  // force scale H/L^2 * curvature ~ 1e-3 N
+  // Rigid motion of a curved state: same energy, rotated gradient, no net force or torque.
+  const Eigen::VectorXd xc = random_curved_state(mesh, 0.01, 0.002, 4);
+  Eigen::VectorXd xcr(xc.size());
+  for (int i = 0; i < mesh.num_nodes(); ++i) xcr.segment<3>(3 * i) = Q * xc.segment<3>(3 * i) + t;
+  const double Ec = E.value(xc);
+  EXPECT_GT(Ec, 0.0);
+  EXPECT_NEAR(E.value(xcr), Ec, 1e-11 * Ec);
+  const Eigen::VectorXd g = gradient(E, xc), gr = gradient(E, xcr);
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
+  double err = 0.0;
+  for (int i = 0; i < mesh.num_nodes(); ++i) {
+    force += g.segment<3>(3 * i);
+    torque += xc.segment<3>(3 * i).cross(g.segment<3>(3 * i));
+    err = std::max(err, (gr.segment<3>(3 * i) - Q * g.segment<3>(3 * i)).norm());
+  }
+  EXPECT_LT(err, 1e-9 * g.norm());
+  EXPECT_LT(force.norm(), 1e-10 * g.norm());
+  EXPECT_LT(torque.norm(), 1e-10 * g.norm() * 0.2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Physics against analytic curvature: 30 x 30 nodes on 0.2 m, R = 0.1 m, cotton 1.
+
+namespace {
+
+struct CylinderCase {
+  double grain, beta;  // panel grain and cylinder axis in the pattern plane, rad
+};
+
+double analytic_cylinder_energy(const Eigen::Matrix3d& C, double area, double R, double phi) {
+  // Axis at phi from the warp: bending direction at phi + 90 deg in the material frame.
+  const Eigen::Vector2d d(-std::sin(phi), std::cos(phi));
+  const Eigen::Vector3d k(d.x() * d.x() / R, d.y() * d.y() / R, 2.0 * d.x() * d.y() / R);
+  return area * 0.5 * k.dot(C * k);
+}
+
+}  // namespace
+
+TEST(BendingEnergy, CylinderMatchesAnalyticEnergyForAllAxisAngles) {
+  const Eigen::Matrix3d C = cotton1_C_B();
+  const double R = 0.1, L = 0.2;
+  for (double phi_deg : {0.0, 45.0, 90.0}) {
+    const double phi = phi_deg * kPi / 180.0;
+    // Either the panel grain or the cylinder axis turns; both put the axis at phi from warp.
+    for (CylinderCase cs : {CylinderCase{0.0, phi}, CylinderCase{-phi, 0.0},
+                            CylinderCase{0.6, 0.6 + phi}}) {
+      const ClothMesh mesh = make_rectangle(L, L, 30, 30, cs.grain);
+      const Eigen::VectorXd x = on_cylinder(mesh, R, cs.beta);
+      const double expected = analytic_cylinder_energy(C, L * L, R, phi);
+      for (HingeFunction hf : kAllHinges) {
+        const BendingEnergy E(mesh, {C}, hf);
+        const double got = E.value(x);
+        std::printf("cylinder phi %4.0f deg grain %5.2f hinge %d: E = %.6e J, analytic %.6e J, "
+                    "rel err %+.4f\n",
+                    phi_deg, cs.grain, static_cast<int>(hf), got, expected, got / expected - 1);
+        EXPECT_NEAR(got, expected, 0.02 * expected) << "phi " << phi_deg << " grain " << cs.grain;
+      }
+      // Interior triangles see the analytic curvature tensor itself.
+      const BendingEnergy E(mesh, {C});
+      const Eigen::MatrixX3d k = E.curvatures(x);
+      const Eigen::Vector2d d(-std::sin(phi), std::cos(phi));
+      const Eigen::Vector3d k_exp(d.x() * d.x() / R, d.y() * d.y() / R, 2 * d.x() * d.y() / R);
+      double worst = 0.0;
+      for (int f = 0; f < mesh.num_triangles(); ++f) {
+        bool interior = true;
+        for (int i = 0; i < 3; ++i)
+          interior &= !mesh.boundary_node()[mesh.triangles()(f, i)];
+        if (interior) worst = std::max(worst, (k.row(f).transpose() - k_exp).norm());
+      }
+      EXPECT_LT(worst, 0.02 / R) << "phi " << phi_deg << " grain " << cs.grain;
+    }
+  }
+}
+
+TEST(BendingEnergy, CylinderEnergyIndependentOfDiagonalDirection) {
+  const Eigen::Matrix3d C = cotton1_C_B();
+  const double R = 0.1, L = 0.2;
+  const ClothMesh alt = make_rectangle(L, L, 30, 30, 0.0);
+  const ClothMesh same = same_diagonal_rectangle(L, L, 30, 30);
+  const BendingEnergy Ea(alt, {C}), Es(same, {C});
+  for (double beta_deg : {0.0, 45.0, 90.0, 135.0}) {
+    const double beta = beta_deg * kPi / 180.0;
+    const double a = Ea.value(on_cylinder(alt, R, beta)), s = Es.value(on_cylinder(same, R, beta));
+    std::printf("diagonals: axis %5.0f deg: alternating %.6e J, same %.6e J, rel diff %+.4f\n",
+                beta_deg, a, s, s / a - 1);
+    EXPECT_NEAR(s, a, 0.02 * a) << beta_deg;
+    EXPECT_NEAR(s, analytic_cylinder_energy(C, L * L, R, beta), 0.02 * a) << beta_deg;
+  }
+}
+
+TEST(BendingEnergy, TwistedSaddleMeasuresHs) {
+  // z = k x y about the centre: kappa = [0, 0, 2k] in the pattern frame (to O((k L)^2)).
+  const Eigen::Matrix3d C = cotton1_C_B();
+  const double L = 0.2, k = 0.5;  // k L / 2 = 0.05: metric change and slope ~2.5e-3
+  for (double grain : {0.0, 0.6}) {
+    const ClothMesh alt = make_rectangle(L, L, 30, 30, grain);
+    for (int variant = 0; variant < 2; ++variant) {
+      const ClothMesh mesh = variant == 0 ? alt : same_diagonal_rectangle(L, L, 30, 30);
+      if (variant == 1 && grain != 0.0) continue;
+      Eigen::VectorXd x = flat_state(mesh);
+      for (int i = 0; i < mesh.num_nodes(); ++i) {
+        const double px = x(3 * i) - L / 2, py = x(3 * i + 1) - L / 2;
+        x(3 * i + 2) = k * px * py;
+      }
+      Eigen::Matrix2d Kp;
+      Kp << 0, k, k, 0;
+      const Eigen::Vector3d kv = material_voigt(Kp, grain);
+      const double expected = L * L * 0.5 * kv.dot(C * kv);
+      const BendingEnergy E(mesh, {C});
+      const double got = E.value(x);
+      std::printf("saddle grain %.2f %s: E = %.6e J, analytic %.6e J, rel err %+.4f\n", grain,
+                  variant == 0 ? "alternating" : "same-diagonal", got, expected, got / expected - 1);
+      EXPECT_NEAR(got, expected, 0.02 * expected);
+      if (grain == 0.0) {
+        // Pure twist in the material frame: only Hs acts, and the value is 1/2 Hs (2k)^2 A.
+        EXPECT_NEAR(expected, L * L * 0.5 * 11.42e-6 * 4 * k * k, 1e-12 * expected);
+        const BendingEnergy no_twist(mesh, {Eigen::Vector3d(87.7e-6, 61.4e-6, 0.0).asDiagonal()});
+        EXPECT_LT(no_twist.value(x), 0.02 * got);  // H1, H2 carry (almost) nothing here
+      }
+    }
+  }
+}
+
+TEST(BendingEnergy, CurvatureSignFollowsTheNormal) {
+  const ClothMesh mesh = make_rectangle(0.2, 0.2, 12, 12, 0.0);
+  const BendingEnergy E(mesh, {cotton1_C_B()});
+  Eigen::VectorXd x = on_cylinder(mesh, 0.1, kPi / 2);  // axis along weft: bends the warp
+  const Eigen::MatrixX3d k = E.curvatures(x);
+  const int centre = mesh.num_triangles() / 2;
+  EXPECT_NEAR(k(centre, 0), 10.0, 0.2);
+  EXPECT_NEAR(k(centre, 1), 0.0, 0.2);
+  for (int i = 0; i < mesh.num_nodes(); ++i) x(3 * i + 2) *= -1.0;  // bend away from normal
+  EXPECT_NEAR(E.curvatures(x)(centre, 0), -10.0, 0.2);
+}
+
+TEST(BendingEnergy, TimingOn100x100) {
+  const ClothMesh mesh = make_rectangle(1.0, 1.0, 100, 100, 0.3);
+  const BendingEnergy E(mesh, {cotton1_C_B()});
+  const Eigen::VectorXd x = random_curved_state(mesh, 0.003, 0.001, 1);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+  Triplets t;
+  const int reps = 3;
+  double tv = 0, tg = 0, th = 0, thp = 0, Ev = 0;
+  using clock = std::chrono::steady_clock;
+  for (int r = 0; r < reps; ++r) {
+    auto t0 = clock::now();
+    Ev += E.value(x);
+    auto t1 = clock::now();
+    E.add_gradient(x, g);
+    auto t2 = clock::now();
+    t.clear();
+    E.add_hessian(x, t, false);
+    auto t3 = clock::now();
+    t.clear();
+    E.add_hessian(x, t, true);
+    auto t4 = clock::now();
+    tv += std::chrono::duration<double>(t1 - t0).count();
+    tg += std::chrono::duration<double>(t2 - t1).count();
+    th += std::chrono::duration<double>(t3 - t2).count();
+    thp += std::chrono::duration<double>(t4 - t3).count();
+  }
+  std::printf("100x100 (%d triangles): value %.2f ms, gradient %.2f ms, hessian %.2f ms, "
+              "hessian+PSD %.2f ms, %zu triplets\n",
+              mesh.num_triangles(), 1e3 * tv / reps, 1e3 * tg / reps, 1e3 * th / reps,
+              1e3 * thp / reps, t.size());
+  EXPECT_TRUE(std::isfinite(Ev));
+}
