@@ -1,46 +1,55 @@
 // Orthotropic bending energy: value, gradient and exact Hessian (see bending.hpp).
 //
-// Discrete second fundamental form (Grinspun, Gingold, Reisman & Zorin 2006, sec. 4 "mid-edge
-// normals"; barycentric form of Chen et al. 2018 eq. 4 and libshell's
-// MidedgeAngle*Formulation):
-//   Let triangle f have corners x0, x1, x2, edge i opposite corner i, and n_i the normal at
-//   the midpoint of edge i. Interpolating n linearly so that it equals n_i at the midpoints
-//   gives n(x_j) = (n_0 + n_1 + n_2) - 2 n_j, hence along e_a = x_a - x0 (a = 1, 2)
-//     II(e_a, e_b) = -dn(e_a) . e_b = 2 (n_a - n_0) . e_b.
-//   The mid-edge normal is the face normal nhat turned about edge i towards the neighbour,
-//   by half the dihedral angle theta_i: n_i = nhat - g(theta_i / 2) t_i (t_i the in-plane
-//   outward unit normal of edge i; g = sin for a unit normal, tan for Grinspun's normal with
-//   unit nhat-component). Since t_i . (x_j - x_k) = h_i (altitude of corner i) or 0, the form
-//   in the barycentric basis is
-//     II = [[phi0 + phi1, phi0], [phi0, phi0 + phi2]],   phi_i = 2 h_i g(theta_i / 2).
-//   theta_i > 0 when the neighbour folds towards +nhat, so II > 0 for a surface bending
-//   towards its normal.
-//   In the material frame (warp u1, weft u2): with Dm = [U1 - U0, U2 - U0] the rest corner
-//   edges, d(bary)/dU = Dm^-1 and B = Dm^-T II Dm^-1; kappa = [B11, B22, 2 B12] (flat rest:
-//   B0 = 0). kappa is linear in psi_i = g(theta_i / 2): kappa = L psi, so the element energy
-//   A/2 kappa^T C_B kappa = 1/2 psi^T K psi with K = A L^T C_B L a constant 3x3 matrix.
+// Discrete second fundamental form: quadratic six-node patch (Phaal & Calladine, "A simple
+//   class of finite elements for plate and shell problems", IJNME 35, 1992; Onate & Zarate,
+//   "Rotation-free triangular plate and shell elements", IJNME 47, 2000, the BST patch).
+//   Triangle f (corners x0, x1, x2, rest material coordinates U0..U2, barycentric l_k) and
+//   the node d_i opposite each edge i in the neighbour: interpolate
+//     r(U) = sum_k l_k x_k + sum_i c_i b_i(U),   b_i = l_{i+1} l_{i+2} (edge bubbles),
+//   through all six nodes (d_i at its rest position unfolded into f's material frame). With
+//   nhat the face normal, s_i = nhat . c_i and B_ab = nhat . d2r/dU_a dU_b = sum_i s_i G_i,
+//   G_i the (constant) Hessian of b_i in Voigt form [11, 22, 2*12]. The interpolation
+//   conditions read z_j = sum_i b_i(d_j) s_i, where z_j = nhat . (x_dj - x_e) is the height of
+//   d_j above f's plane (x_e a corner). So kappa = G Bmat^-1 z: exact for any quadratic
+//   surface on ANY mesh (hence consistent and independent of the diagonal direction).
+//   Why not the mid-edge operator of Grinspun et al. 2006 with averaged normals (libshell
+//   with its extra edge DOFs at 0, Chen et al. 2018)? It was implemented first and measured:
+//   on a 30x30 grid bent onto a cylinder at 45 deg to the edges it is 74 % too stiff with
+//   alternating diagonals and 42 % too soft with same-direction diagonals, because the
+//   dihedral angle of a non-parallelogram hinge is not twice the mid-edge normal rotation;
+//   libshell removes this by solving for the extra edge DOFs, which an EnergyTerm on
+//   positions alone cannot. The quadratic patch gives < 0.1 % on the same tests.
 //
-// Altitudes: h_i is the REST altitude (2 A / |rest edge i|), not the current one as in
-//   libshell. The difference is O(membrane strain), about 1e-3 for cloth whose tensile
-//   moduli exceed its bending moduli by ~1e8 (1/m^2), and it makes phi depend on the hinge
-//   angles only, as in Discrete Shells (Grinspun et al. 2003), which keeps the Hessian a sum
-//   of hinge terms.
+// Heights from hinge angles: for the neighbour turned by the dihedral angle theta_j about
+//   the shared edge, z_j = h_j sin(theta_j) exactly (h_j the distance of d_j from the edge
+//   line). We use z_j = hbar_j * 2 g(theta_j / 2) with the REST distance hbar_j and a hinge
+//   function g (below); all agree with h sin(theta) to O(theta^3 + strain * theta). The
+//   membrane strain of cloth is ~1e-3 (tensile moduli ~1e8 1/m^2 above bending moduli), and
+//   the rest distance makes kappa = L psi, psi_i = g(theta_i / 2), with a constant 3x3 L, so
+//   the element energy A/2 kappa^T C_B kappa = 1/2 psi^T K psi (K = A L^T C_B L) and its
+//   Hessian is a sum of hinge-angle terms, as in Discrete Shells (Grinspun et al. 2003).
+//   In the material frame directly: U is (warp, weft), so kappa = [k11, k22, 2 k12] needs no
+//   rotation; flat rest shape, B0 = 0.
 //
 // Hinge function g (HingeFunction). A draped fabric forms creases that a mesh resolves as
-//   hinges near theta = pi. tan (Grinspun 2006) gives 2 tan(85 deg) = 22.9 instead of the true
-//   turning angle 2.97 at theta = 170 deg (energy x59) and diverges at pi: stiff, badly
-//   conditioned Newton steps in exactly the states that draping produces. sin (unit normals)
-//   stays finite but the restoring moment cos(theta/2) vanishes at pi, so a crease offers no
-//   resistance to closing and the energy is concave there. The default g(a) = a makes phi_i /
-//   (2 h_i) = theta_i / 2, the exact integrated curvature (turning angle) of a crease; energy
-//   is theta^2-like as in Discrete Shells, the moment is linear in the angle, and the Hessian of
-//   psi is just that of theta. All three agree to O(theta^3) for smooth drapes. libshell has
-//   this variant as MidedgeAngleThetaFormulation.
+//   hinges near theta = pi. The pure height z = h sin(theta) (Phaal & Calladine) falls back
+//   to 0 at a complete fold: a closed crease would cost nothing. tan (Grinspun 2006) gives
+//   2 tan(85 deg) = 22.9 instead of the true turning angle 2.97 at theta = 170 deg (energy
+//   x59) and diverges at pi: stiff, badly conditioned Newton steps in exactly the states that
+//   draping produces. sin(theta/2) stays finite but its restoring moment cos(theta/2)
+//   vanishes at pi. The default g(a) = a makes 2 g = theta, the exact turning angle of a
+//   crease; the energy is theta^2-like as in Discrete Shells, the moment linear in the angle,
+//   and the Hessian of psi is that of theta. All agree to O(theta^3) for smooth drapes
+//   (measured: < 0.1 % apart on the cylinder tests).
 //
-// Boundary edges: no neighbour, so the mid-edge normal equals the face normal
-//   (theta_i = 0, psi_i = 0), as libshell does for boundary edges with its extra edge DOFs
-//   at zero. The edge then contributes no curvature; a boundary triangle sees only the
-//   curvature across its interior edges (slightly softer along a free edge).
+// Boundary edges (no neighbour): a free edge. Its bubble coefficient is not fixed by any
+//   node, so it is chosen to minimise the element energy (the natural boundary condition:
+//   no bending moment across a free edge): with Nn the null space of the remaining rows,
+//   s = (I - Nn (Nn^T Q Nn)^+ Nn^T Q) Bmat^+ z, Q = G^T C_B G. This is the position-only
+//   analogue of libshell's free extra DOF on a boundary edge. It leaves an O(h) boundary
+//   layer: the total cylinder energy is 2.5-4.4 % low at 30x30 nodes on 0.2 m, 0.8-1.4 % at
+//   90x90, while interior triangles are exact to < 0.1 %. Singular interpolation systems
+//   (six nodes on a conic) take the same pseudo-inverse route instead of dividing by zero.
 //
 // Dihedral angle and its derivatives: theta = atan2(y, x) with x = n1 . n2,
 //   y = (n1 x n2) . e / |e|, n1 = (b - a) x (c - a), n2 = (a - b) x (d - b), e = a - b, for the
@@ -216,36 +225,90 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
   const auto& N = mesh.triangle_neighbors();
   for (int f = 0; f < nf; ++f) {
     Element& el = elements_[f];
+    const Matrix3d& C = C_B_per_panel[mesh.triangle_panel()[f]];
     for (int k = 0; k < 3; ++k) el.node[k] = T(f, k);
-    for (int i = 0; i < 3; ++i) {
-      el.node[3 + i] = -1;
-      const int g = N(f, i);
-      if (g < 0) continue;
-      const int a = T(f, (i + 1) % 3), b = T(f, (i + 2) % 3);
-      for (int k = 0; k < 3; ++k)
-        if (T(g, k) != a && T(g, k) != b) el.node[3 + i] = T(g, k);
-    }
     Eigen::Vector2d U[3];
     for (int k = 0; k < 3; ++k) U[k] << R(f, 2 * k), R(f, 2 * k + 1);
     Eigen::Matrix2d Dm;
     Dm.col(0) = U[1] - U[0];
     Dm.col(1) = U[2] - U[0];
     const Eigen::Matrix2d Mi = Dm.inverse();
-    const double A = mesh.rest_area_m2()(f);
+    // Gradients of the barycentric coordinates in the material frame, 1/m.
+    Eigen::Vector2d gl[3];
+    gl[1] = Mi.row(0).transpose();
+    gl[2] = Mi.row(1).transpose();
+    gl[0] = -gl[1] - gl[2];
+    // G column i: Voigt [H11, H22, 2 H12] of the Hessian of bubble b_i = l_{i+1} l_{i+2}.
+    Matrix3d G;
     for (int i = 0; i < 3; ++i) {
-      // Unit phi_i in the barycentric form: phi0 -> [[1,1],[1,1]], phi1 -> [[1,0],[0,0]],
-      // phi2 -> [[0,0],[0,1]].
-      Eigen::Matrix2d Phi = Eigen::Matrix2d::Zero();
-      if (i == 0) Phi.setOnes();
-      if (i == 1) Phi(0, 0) = 1.0;
-      if (i == 2) Phi(1, 1) = 1.0;
-      const Eigen::Matrix2d Bm = Mi.transpose() * Phi * Mi;
-      const double h = 2.0 * A / (U[(i + 2) % 3] - U[(i + 1) % 3]).norm();  // rest altitude
-      el.L.col(i) << Bm(0, 0), Bm(1, 1), 2.0 * Bm(0, 1);
-      el.L.col(i) *= 2.0 * h;  // phi_i = 2 h_i psi_i
-      if (el.node[3 + i] < 0) el.L.col(i).setZero();  // boundary edge: no curvature term
+      const Eigen::Vector2d& p = gl[(i + 1) % 3];
+      const Eigen::Vector2d& q = gl[(i + 2) % 3];
+      const Eigen::Matrix2d H = p * q.transpose() + q * p.transpose();
+      G.col(i) << H(0, 0), H(1, 1), 2.0 * H(0, 1);
     }
-    el.K = A * el.L.transpose() * C_B_per_panel[mesh.triangle_panel()[f]] * el.L;
+    // Rows of the interpolation system for the existing neighbours: the opposite node d_i,
+    // unfolded isometrically into f's material frame from the neighbour's own rest corners
+    // (so seams between panels work too), gives b_k(d_i) and the rest altitude of d_i.
+    Eigen::Matrix<double, 3, 3> Brow;
+    double hbar[3] = {0, 0, 0};
+    int rows[3], m = 0;
+    for (int i = 0; i < 3; ++i) {
+      el.node[3 + i] = -1;
+      const int g = N(f, i);
+      if (g < 0) continue;
+      const int a = T(f, (i + 1) % 3), b = T(f, (i + 2) % 3);
+      Eigen::Vector2d ga = Eigen::Vector2d::Zero(), gb = ga, gd = ga;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector2d Ug(R(g, 2 * k), R(g, 2 * k + 1));
+        if (T(g, k) == a) ga = Ug;
+        else if (T(g, k) == b) gb = Ug;
+        else {
+          gd = Ug;
+          el.node[3 + i] = T(g, k);
+        }
+      }
+      const Eigen::Vector2d eg = gb - ga, rel = gd - ga;
+      const double le2 = eg.squaredNorm();
+      const double along = rel.dot(eg) / le2;                          // fraction along a->b
+      const double across = (eg.x() * rel.y() - eg.y() * rel.x()) / std::sqrt(le2);  // < 0
+      const Eigen::Vector2d Ua = U[(i + 1) % 3], Ub = U[(i + 2) % 3];
+      const Eigen::Vector2d ef = (Ub - Ua), left = Eigen::Vector2d(-ef.y(), ef.x()).normalized();
+      const Eigen::Vector2d Ud = Ua + along * ef + across * left;
+      Eigen::Vector3d lam;
+      lam.tail<2>() = Mi * (Ud - U[0]);
+      lam(0) = 1.0 - lam(1) - lam(2);
+      for (int k = 0; k < 3; ++k) Brow(m, k) = lam((k + 1) % 3) * lam((k + 2) % 3);
+      hbar[i] = std::abs(across);
+      rows[m++] = i;
+    }
+    // s (normal components of the bubble coefficients) from the m existing heights z:
+    // interior (m = 3): s = B^-1 z. Free edges (m < 3): the undetermined modes minimise the
+    // element energy 1/2 s^T G^T C G s (natural boundary condition of a free edge, no
+    // moment across it): s = (I - Nn (Nn^T Q Nn)^+ Nn^T Q) B^+ z, Nn the null space of B.
+    Eigen::Matrix3d S3 = Eigen::Matrix3d::Zero();  // s = S3 * z (z indexed by edge)
+    if (m > 0) {
+      const Eigen::MatrixXd Bm = Brow.topRows(m);
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(Bm, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const Eigen::VectorXd sv = svd.singularValues();
+      int rank = 0;
+      for (int k = 0; k < sv.size(); ++k) rank += sv(k) > 1e-10 * sv(0);
+      Eigen::MatrixXd P = Eigen::MatrixXd::Zero(3, m);  // pseudo-inverse of Bm
+      for (int k = 0; k < rank; ++k)
+        P += svd.matrixV().col(k) * svd.matrixU().col(k).transpose() / sv(k);
+      Eigen::MatrixXd S = P;
+      if (rank < 3) {
+        const Eigen::MatrixXd Nn = svd.matrixV().rightCols(3 - rank);
+        const Eigen::Matrix3d Q = G.transpose() * C * G;
+        const Eigen::MatrixXd NQN = Nn.transpose() * Q * Nn;
+        const Eigen::MatrixXd NQNp = NQN.completeOrthogonalDecomposition().pseudoInverse();
+        S = (Eigen::Matrix3d::Identity() - Nn * NQNp * Nn.transpose() * Q) * P;
+      }
+      for (int r = 0; r < m; ++r) S3.col(rows[r]) = S.col(r);
+    }
+    // z_i = hbar_i * 2 g(theta_i / 2) = 2 hbar_i psi_i.
+    for (int i = 0; i < 3; ++i) S3.col(i) *= 2.0 * hbar[i];
+    el.L = G * S3;
+    el.K = mesh.rest_area_m2()(f) * el.L.transpose() * C * el.L;
   }
 }
 

@@ -2,12 +2,11 @@
 // (seed paper Wu, Au & Yuen 2003, eq. 1; tensor C_B of eq. 8, docs/fabric-model.md), with
 // kappa the change of the second fundamental form in each triangle's warp/weft frame.
 //
-// The discrete second fundamental form is the mid-edge shape operator of Grinspun, Gingold,
-// Reisman & Zorin, "Computing discrete shape operators on general meshes", Eurographics
-// 2006, as written in barycentric form by Chen et al. 2018 ("Physical simulation of
-// environmentally induced thin shell deformation", SIGGRAPH) and Vouga's libshell: each
-// triangle and its three edge neighbours (a stencil of up to 6 nodes). The formula, the
-// hinge function and the boundary rule are documented in bending.cpp.
+// The discrete second fundamental form of each triangle comes from a quadratic patch through
+// the triangle and the three nodes opposite its edges (Phaal & Calladine 1992; Onate & Zarate
+// 2000), with the out-of-plane heights of those nodes written through the exact hinge
+// (dihedral) angles. Exact for quadratic surfaces on any mesh. Formula, hinge function,
+// free-edge rule and why not the averaged mid-edge operator: see bending.cpp.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,12 +18,13 @@
 
 namespace fabricdrape {
 
-/// How the mid-edge normal of an edge with dihedral angle theta turns from the face normal:
-/// the edge's curvature term is 2 hbar * g(theta / 2) (see bending.cpp for the trade-offs).
+/// How a hinge with dihedral angle theta sets the height of the opposite node above the
+/// triangle plane: z = hbar * 2 g(theta / 2), hbar its rest distance from the edge
+/// (see bending.cpp for the trade-offs near theta = pi).
 enum class HingeFunction {
   kAngle,  ///< g(a) = a: finite, monotone, exact turning angle of a crease (default)
-  kSin,    ///< g(a) = sin a: unit mid-edge normals (libshell MidedgeAngleSinFormulation)
-  kTan,    ///< g(a) = tan a: Grinspun et al. 2006 / libshell Tan; diverges at theta = pi
+  kSin,    ///< g(a) = sin a (the mid-edge unit-normal rotation of libshell's Sin variant)
+  kTan,    ///< g(a) = tan a (Grinspun et al. 2006, libshell's Tan variant); infinite at pi
 };
 
 /// Bending energy of a ClothMesh whose rest shape is flat (B0 = 0).
@@ -59,7 +59,8 @@ class BendingEnergy : public EnergyTerm {
 
   /// Per-triangle curvature change [k11, k22, 2 k12] in the warp/weft frame, #F x 3, 1/m.
   /// Sign: positive k11 when the surface bends towards the triangle normal
-  /// (x1 - x0) x (x2 - x0) along the warp. Same errors as value().
+  /// (x1 - x0) x (x2 - x0) along the warp. On a free-edge triangle the unconstrained mode
+  /// is the energy-minimising one (bending.cpp). Same errors as value().
   Eigen::MatrixX3d curvatures(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
   HingeFunction hinge_function() const { return hinge_; }
@@ -68,7 +69,7 @@ class BendingEnergy : public EnergyTerm {
   // Per-triangle element data, fixed size.
   struct Element {
     int node[6];            // 3 corners, then the node opposite edge i (or -1: boundary)
-    Eigen::Matrix3d L;      // psi (3) -> kappa Voigt (3), 1/m, includes 2 * rest altitude
+    Eigen::Matrix3d L;      // psi (3) -> kappa Voigt (3), 1/m: G Bmat^-1 diag(2 hbar)
     Eigen::Matrix3d K;      // A * L^T C_B L, J: E_f = 1/2 psi^T K psi
   };
   using Vec18 = Eigen::Matrix<double, 18, 1>;
