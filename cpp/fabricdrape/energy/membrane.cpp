@@ -1,0 +1,246 @@
+// Orthotropic St. Venant-Kirchhoff membrane energy: value, gradient and Hessian.
+//
+// Derivation (one linear triangle; seed eq. 1, docs/fabric-model.md "Energy density").
+//
+//   Rest corners X_a, X_b, X_c in the panel's material frame (warp, weft), current corners
+//   x_a, x_b, x_c in 3D. Dm = [X_b - X_a, X_c - X_a] (2x2), Ds = [x_b - x_a, x_c - x_a]
+//   (3x2), F = Ds Dm^-1 (3x2). Writing F = sum_k x_k g_k^T with the shape gradients
+//   g_b = row 0 of Dm^-1, g_c = row 1, g_a = -(g_b + g_c) (the 3x2 matrix G has rows g_k),
+//   the columns of F are f_1 = sum_k G(k,0) x_k and f_2 = sum_k G(k,1) x_k.
+//
+//   Green strain E = (F^T F - I)/2, Voigt e = [E11, E22, 2 E12]
+//     = [ (f1.f1 - 1)/2, (f2.f2 - 1)/2, f1.f2 ].
+//   Energy W = A0 * 1/2 e^T C e, stress s = C e = [S11, S22, S12] (second Piola-Kirchhoff,
+//   S12 conjugate to the engineering shear), S = [[S11, S12], [S12, S22]].
+//
+//   Gradient: de1/df1 = f1, de2/df2 = f2, de3/df1 = f2, de3/df2 = f1, so
+//     dW/dF = A0 F S  (the first Piola-Kirchhoff stress times area), and with
+//     dF/dx_k = I3 (x) g_k^T:  dW/dx_k = A0 F S g_k, i.e. [dW/dx_b, dW/dx_c] = A0 F S Dm^-T
+//     and dW/dx_a = -(dW/dx_b + dW/dx_c).
+//
+//   Hessian: W'' = A0 (de/dx)^T C (de/dx) + A0 sum_i s_i d2e_i/dx2. The rows of de/dx
+//     (3x9) at corner k are  [G(k,0) f1^T], [G(k,1) f2^T], [G(k,0) f2^T + G(k,1) f1^T].
+//     The second derivatives are constant: d2e1/dx_k dx_l = G(k,0) G(l,0) I3, d2e2 = G(k,1)
+//     G(l,1) I3, d2e3 = (G(k,0) G(l,1) + G(k,1) G(l,0)) I3, so the geometric (stress) part
+//     is A0 (G S G^T) (x) I3: block (k,l) = A0 (g_k^T S g_l) I3.
+//
+//   PSD: C is positive definite (checked), so the material part is PSD; the geometric part
+//   is PSD whenever S is (stretched triangles). Only triangles with a compressive principal
+//   stress can be indefinite, and only those need the 9x9 eigendecomposition.
+#include "fabricdrape/energy/membrane.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+namespace {
+
+using Mat32 = Eigen::Matrix<double, 3, 2>;
+using Mat39 = Eigen::Matrix<double, 3, 9>;
+
+// The strain state of one triangle.
+struct Kinematics {
+  Mat32 F;            // deformation gradient, material frame -> world
+  Eigen::Vector3d e;  // [E11, E22, gamma12]
+};
+
+inline Kinematics kinematics(const double* x, int a, int b, int c, const Eigen::Matrix2d& dm_inv) {
+  const Eigen::Map<const Eigen::Vector3d> xa(x + 3 * a), xb(x + 3 * b), xc(x + 3 * c);
+  Mat32 Ds;
+  Ds.col(0) = xb - xa;
+  Ds.col(1) = xc - xa;
+  Kinematics k;
+  k.F.noalias() = Ds * dm_inv;
+  const auto f1 = k.F.col(0);
+  const auto f2 = k.F.col(1);
+  k.e << 0.5 * (f1.squaredNorm() - 1.0), 0.5 * (f2.squaredNorm() - 1.0), f1.dot(f2);
+  return k;
+}
+
+// Rows g_k of G (3x2): F = sum_k x_k g_k^T.
+inline Mat32 shape_gradients(const Eigen::Matrix2d& dm_inv) {
+  Mat32 G;
+  G.row(1) = dm_inv.row(0);
+  G.row(2) = dm_inv.row(1);
+  G.row(0) = -(G.row(1) + G.row(2));
+  return G;
+}
+
+inline Eigen::Matrix2d stress_tensor(const Eigen::Vector3d& s) {
+  Eigen::Matrix2d S;
+  S << s(0), s(2), s(2), s(1);
+  return S;
+}
+
+// Nearest PSD matrix in the Frobenius norm: eigenvalues < 0 set to 0.
+inline void project_to_psd(MembraneEnergy::ElementHessian& H) {
+  Eigen::SelfAdjointEigenSolver<MembraneEnergy::ElementHessian> es(H);
+  Eigen::Matrix<double, 9, 1> lambda = es.eigenvalues();
+  if (lambda.minCoeff() >= 0.0) return;
+  lambda = lambda.cwiseMax(0.0);
+  H.noalias() = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+}
+
+}  // namespace
+
+MembraneEnergy::MembraneEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d> C)
+    : num_nodes_(mesh.num_nodes()),
+      tris_(mesh.triangles()),
+      area_(mesh.rest_area_m2()),
+      panel_(mesh.triangle_panel()),
+      C_(std::move(C)) {
+  ViolationList v("membrane energy");
+  const size_t np = mesh.panels().size();
+  if (C_.size() != np)
+    v.add("C_membrane_N_per_m", std::to_string(C_.size()) + " tensors",
+          "must have one tensor per panel (" + std::to_string(np) + ")");
+  for (size_t p = 0; p < C_.size(); ++p) {
+    const Eigen::Matrix3d& Cp = C_[p];
+    const std::string field = "C_membrane_N_per_m[" + std::to_string(p) + "]";
+    if (!Cp.allFinite()) {
+      v.add(field, "non-finite entries", "must be finite N/m");
+      continue;
+    }
+    const double asym = (Cp - Cp.transpose()).cwiseAbs().maxCoeff();
+    const double scale = Cp.cwiseAbs().maxCoeff();
+    if (asym > 1e-12 * scale)
+      v.add(field, "asymmetry " + format_number(asym) + " N/m",
+            "must be symmetric (relative 1e-12): an energy needs C12 = C21");
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (Cp + Cp.transpose()),
+                                                      Eigen::EigenvaluesOnly);
+    const double lmin = es.eigenvalues().minCoeff();
+    if (!(lmin > 0.0))
+      v.add(field, "smallest eigenvalue " + format_number(lmin) + " N/m",
+            "must be positive definite");
+  }
+  v.throw_if_any();
+
+  // Dm^-1 once: the rest shape never changes (ClothMesh guarantees area > 1e-14 m^2).
+  const int nf = num_triangles();
+  dm_inv_.resize(nf);
+  const ClothMesh::Corners& r = mesh.rest_material_m();
+  for (int f = 0; f < nf; ++f) {
+    Eigen::Matrix2d Dm;
+    Dm << r(f, 2) - r(f, 0), r(f, 4) - r(f, 0),  //
+        r(f, 3) - r(f, 1), r(f, 5) - r(f, 1);
+    dm_inv_[f] = Dm.inverse();
+  }
+}
+
+void MembraneEnergy::check_positions(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  if (x.size() != 3 * static_cast<Eigen::Index>(num_nodes_))
+    throw InvalidInput("membrane energy",
+                       {{"x", std::to_string(x.size()) + " values",
+                         "must have 3 * #V = " + std::to_string(3 * num_nodes_) + " values"}});
+  if (!x.allFinite()) {
+    Eigen::Index i = 0;
+    while (std::isfinite(x(i))) ++i;
+    throw InvalidInput("membrane energy", {{"x[" + std::to_string(i) + "]",
+                                            format_number(x(i)) + " m",
+                                            "positions must be finite"}});
+  }
+}
+
+double MembraneEnergy::element_value(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const {
+  const Kinematics k = kinematics(x.data(), tris_(f, 0), tris_(f, 1), tris_(f, 2), dm_inv_[f]);
+  return 0.5 * area_(f) * k.e.dot(C_[panel_[f]] * k.e);
+}
+
+double MembraneEnergy::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_positions(x);
+  double E = 0.0;
+  for (int f = 0; f < num_triangles(); ++f) E += element_value(x, f);
+  return E;
+}
+
+void MembraneEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                  Eigen::Ref<Eigen::VectorXd> grad) const {
+  check_positions(x);
+  if (grad.size() != x.size())
+    throw InvalidInput("membrane energy",
+                       {{"grad", std::to_string(grad.size()) + " values",
+                         "must have 3 * #V = " + std::to_string(x.size()) + " values"}});
+  const double* xp = x.data();
+  double* gp = grad.data();
+  for (int f = 0; f < num_triangles(); ++f) {
+    const int a = tris_(f, 0), b = tris_(f, 1), c = tris_(f, 2);
+    const Kinematics k = kinematics(xp, a, b, c, dm_inv_[f]);
+    const Eigen::Vector3d s = C_[panel_[f]] * k.e;
+    // [dW/dx_b, dW/dx_c] = A0 F S Dm^-T
+    const Mat32 P = area_(f) * k.F * stress_tensor(s);
+    const Mat32 gbc = P * dm_inv_[f].transpose();
+    Eigen::Map<Eigen::Vector3d>(gp + 3 * a) -= gbc.col(0) + gbc.col(1);
+    Eigen::Map<Eigen::Vector3d>(gp + 3 * b) += gbc.col(0);
+    Eigen::Map<Eigen::Vector3d>(gp + 3 * c) += gbc.col(1);
+  }
+}
+
+MembraneEnergy::ElementHessian MembraneEnergy::element_hessian(
+    const Eigen::Ref<const Eigen::VectorXd>& x, int f, bool project_psd) const {
+  const Kinematics k = kinematics(x.data(), tris_(f, 0), tris_(f, 1), tris_(f, 2), dm_inv_[f]);
+  const Eigen::Matrix3d& C = C_[panel_[f]];
+  const Eigen::Vector3d s = C * k.e;
+  const Mat32 G = shape_gradients(dm_inv_[f]);
+  const auto f1 = k.F.col(0).transpose();
+  const auto f2 = k.F.col(1).transpose();
+  Mat39 B;  // de/dx
+  for (int n = 0; n < 3; ++n) {
+    B.block<1, 3>(0, 3 * n) = G(n, 0) * f1;
+    B.block<1, 3>(1, 3 * n) = G(n, 1) * f2;
+    B.block<1, 3>(2, 3 * n) = G(n, 0) * f2 + G(n, 1) * f1;
+  }
+  const double A0 = area_(f);
+  ElementHessian H;
+  H.noalias() = B.transpose() * (A0 * C) * B;
+  const Eigen::Matrix3d Kg = A0 * G * stress_tensor(s) * G.transpose();
+  for (int n = 0; n < 3; ++n)
+    for (int m = 0; m < 3; ++m) H.block<3, 3>(3 * n, 3 * m).diagonal().array() += Kg(n, m);
+  // S PSD => H PSD (see the derivation above): skip the eigendecomposition.
+  if (project_psd && !(s(0) >= 0.0 && s(1) >= 0.0 && s(0) * s(1) >= s(2) * s(2)))
+    project_to_psd(H);
+  return H;
+}
+
+void MembraneEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
+                                 bool project_psd) const {
+  check_positions(x);
+  hess.reserve(hess.size() + 81 * static_cast<size_t>(num_triangles()));
+  for (int f = 0; f < num_triangles(); ++f) {
+    const ElementHessian H = element_hessian(x, f, project_psd);
+    int dof[9];
+    for (int n = 0; n < 3; ++n)
+      for (int i = 0; i < 3; ++i) dof[3 * n + i] = 3 * tris_(f, n) + i;
+    // All 81 entries, zeros included, so the sparsity pattern does not depend on the state.
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 9; ++i) hess.emplace_back(dof[i], dof[j], H(i, j));
+  }
+}
+
+MembraneStrains MembraneEnergy::strains(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_positions(x);
+  const int nf = num_triangles();
+  MembraneStrains out;
+  out.green.resize(nf, 3);
+  out.max_principal.resize(nf);
+  double weighted = 0.0;
+  out.max_strain = -std::numeric_limits<double>::infinity();
+  for (int f = 0; f < nf; ++f) {
+    const Kinematics k = kinematics(x.data(), tris_(f, 0), tris_(f, 1), tris_(f, 2), dm_inv_[f]);
+    out.green.row(f) = k.e.transpose();
+    // Larger eigenvalue of [[E11, E12], [E12, E22]], E12 = gamma12 / 2.
+    const double mean = 0.5 * (k.e(0) + k.e(1));
+    const double p = mean + std::hypot(0.5 * (k.e(0) - k.e(1)), 0.5 * k.e(2));
+    out.max_principal(f) = p;
+    out.max_strain = std::max(out.max_strain, p);
+    weighted += area_(f) * p;
+  }
+  out.mean_strain = weighted / area_.sum();
+  return out;
+}
+
+}  // namespace fabricdrape

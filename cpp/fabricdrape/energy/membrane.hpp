@@ -1,0 +1,94 @@
+// The in-plane (membrane) strain energy of the cloth: orthotropic St. Venant-Kirchhoff on
+// linear triangles, in the warp/weft material frame of each triangle's panel.
+//
+// Source: seed paper (Wu, Au & Yuen 2003), eq. 1, membrane part
+//   U = 1/2 eps : C_G : eps  per unit rest area,
+// with eps the Green strain of the surface metric, eps = (G - G0)/2, and C_G the Voigt
+// tensor [11, 22, 12] with engineering shear gamma12 = 2 eps12 (seed eq. 7;
+// docs/fabric-model.md, "Energy density"). On a linear triangle the deformation gradient is
+// constant, so the element energy is exactly A0 * 1/2 e^T C e.
+//
+// The model is linear in Green strain: a uniaxial strip pulled along the warp has
+// S11 / E11 = D1 at any stretch, while its nominal force per width over engineering strain
+// grows like D1 * lambda (lambda + 1) / 2 (15.5 % stiffer at 10 %). A reflected triangle has
+// the same metric as the original, so in 3D a fold costs no membrane energy: resisting folds
+// is the bending term's job.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "fabricdrape/cloth/cloth_mesh.hpp"
+#include "fabricdrape/energy/energy_term.hpp"
+
+namespace fabricdrape {
+
+/// Per-triangle strain measures of a deformed cloth, for metrics and output.
+struct MembraneStrains {
+  /// #F x 3 Green strain in the material frame, [E11 (warp), E22 (weft), gamma12 = 2 E12].
+  Eigen::MatrixX3d green;
+  /// #F, the larger eigenvalue of the 2x2 Green strain tensor [[E11, E12], [E12, E22]].
+  Eigen::VectorXd max_principal;
+  /// Largest max_principal over all triangles (dimensionless).
+  double max_strain = 0.0;
+  /// Rest-area-weighted mean of max_principal (dimensionless).
+  double mean_strain = 0.0;
+};
+
+/// Orthotropic St. Venant-Kirchhoff membrane energy (seed eq. 1) of a ClothMesh. Immutable:
+/// the rest shape (inverse rest edge matrices, areas) is precomputed once.
+class MembraneEnergy : public EnergyTerm {
+ public:
+  /// 9 x 9 Hessian of one triangle, dofs ordered [x_a, x_b, x_c] (corners in triangle order,
+  /// x, y, z each), N/m.
+  using ElementHessian = Eigen::Matrix<double, 9, 9>;
+
+  /// `mesh`: rest geometry; its per-corner material coordinates (warp, weft) define the rest
+  ///   metric, so the grain angle is already applied.
+  /// `C_membrane_N_per_m`: one 3x3 membrane tensor per panel of `mesh` (mesh.panels()
+  ///   order), Voigt [11, 22, 12] with engineering shear, N/m, e.g. Fabric::C_membrane().
+  /// Throws InvalidInput (all violations at once) when the count does not match the panels or
+  /// a tensor is non-finite, not symmetric (relative 1e-12) or not positive definite.
+  MembraneEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d> C_membrane_N_per_m);
+
+  std::string name() const override { return "membrane"; }
+  /// Total membrane energy, J. Throws InvalidInput if x is not 3*#V finite values.
+  double value(const Eigen::Ref<const Eigen::VectorXd>& x) const override;
+  /// Adds dE/dx (3*#V, N) to `grad`. Throws InvalidInput on sizes or non-finite x.
+  void add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                    Eigen::Ref<Eigen::VectorXd> grad) const override;
+  /// Appends 81 triplets per triangle (3*#V x 3*#V, N/m). With `project_psd` every element
+  /// block is replaced by its nearest PSD matrix (eigenvalues < 0 set to 0).
+  void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
+                   bool project_psd) const override;
+
+  /// Energy of triangle `f` alone, J.
+  double element_value(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const;
+  /// Hessian of triangle `f` alone (see ElementHessian), N/m, optionally PSD-projected.
+  ElementHessian element_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, int f,
+                                 bool project_psd) const;
+
+  /// Green strains and principal strains of every triangle at positions x (3*#V, m).
+  MembraneStrains strains(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+
+  int num_nodes() const { return num_nodes_; }
+  int num_triangles() const { return static_cast<int>(tris_.rows()); }
+  /// Inverse rest edge matrix of triangle f, Dm^-1 with Dm = [X_b - X_a, X_c - X_a] in the
+  /// material frame, 1/m.
+  const Eigen::Matrix2d& rest_inverse(int f) const { return dm_inv_[f]; }
+  /// The membrane tensors, one per panel, N/m.
+  const std::vector<Eigen::Matrix3d>& C_membrane_N_per_m() const { return C_; }
+
+ private:
+  void check_positions(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+
+  int num_nodes_;
+  Eigen::MatrixX3i tris_;                 // #F x 3 node indices
+  std::vector<Eigen::Matrix2d> dm_inv_;   // #F, 1/m
+  Eigen::VectorXd area_;                  // #F, rest area, m^2
+  std::vector<int> panel_;                // #F, index into C_
+  std::vector<Eigen::Matrix3d> C_;        // per panel, N/m
+};
+
+}  // namespace fabricdrape
