@@ -26,7 +26,8 @@
 //
 //   PSD: C is positive definite (checked), so the material part is PSD; the geometric part
 //   is PSD whenever S is (stretched triangles). Only triangles with a compressive principal
-//   stress can be indefinite, and only those need the 9x9 eigendecomposition.
+//   stress can be indefinite, and only those need an eigendecomposition (of the 9x9 reduced
+//   to its 6x6 translation-free part, see project_to_psd).
 #include "fabricdrape/energy/membrane.hpp"
 
 #include <Eigen/Cholesky>
@@ -77,13 +78,31 @@ inline Eigen::Matrix2d stress_tensor(const Eigen::Vector3d& s) {
   return S;
 }
 
+// Orthonormal basis U = Q (x) I3 (9x6) of the dofs orthogonal to rigid translations:
+// Q (3x2) has orthonormal columns orthogonal to (1, 1, 1).
+inline Eigen::Matrix<double, 9, 6> translation_free_basis() {
+  Eigen::Matrix<double, 3, 2> Q;
+  const double r2 = 1.0 / std::sqrt(2.0), r6 = 1.0 / std::sqrt(6.0);
+  Q << r2, r6, -r2, r6, 0.0, -2.0 * r6;
+  Eigen::Matrix<double, 9, 6> U = Eigen::Matrix<double, 9, 6>::Zero();
+  for (int k = 0; k < 3; ++k)
+    for (int a = 0; a < 2; ++a) U.block<3, 3>(3 * k, 3 * a).diagonal().setConstant(Q(k, a));
+  return U;
+}
+
 // Nearest PSD matrix in the Frobenius norm: eigenvalues < 0 set to 0.
-inline void project_to_psd(MembraneEnergy::ElementHessian& H) {
-  Eigen::SelfAdjointEigenSolver<MembraneEnergy::ElementHessian> es(H);
-  Eigen::Matrix<double, 9, 1> lambda = es.eigenvalues();
+// The element energy is translation invariant, so H = U K U^T with K = U^T H U (6x6) and the
+// three translation eigenvalues are exactly 0: the 9x9 eigenproblem is the 6x6 one of K plus
+// those zeros. Projecting K gives the same matrix as projecting H, for a third of the cost.
+void project_to_psd(MembraneEnergy::ElementHessian& H) {
+  const Eigen::Matrix<double, 9, 6> U = translation_free_basis();  // 54 stores, no state
+  const Eigen::Matrix<double, 6, 6> K = U.transpose() * H * U;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(K);
+  Eigen::Matrix<double, 6, 1> lambda = es.eigenvalues();
   if (lambda.minCoeff() >= 0.0) return;
   lambda = lambda.cwiseMax(0.0);
-  H.noalias() = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+  const Eigen::Matrix<double, 9, 6> V = U * es.eigenvectors();
+  H.noalias() = V * lambda.asDiagonal() * V.transpose();
 }
 
 }  // namespace

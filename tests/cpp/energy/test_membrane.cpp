@@ -482,6 +482,12 @@ TEST(MembranePsd, ProjectedElementHessiansArePsd) {
       // Nearest PSD matrix: ||P - H||_F = norm of the negative eigenvalues of H.
       const double neg = eh.eigenvalues().cwiseMin(0.0).norm();
       EXPECT_NEAR((P - H).norm(), neg, 1e-12 * scale) << "triangle " << f;
+      // Same as clamping the 9x9 eigendecomposition directly (the term works on the
+      // translation-free 6x6 block; this is the reference it must equal).
+      const MembraneEnergy::ElementHessian direct =
+          eh.eigenvectors() * eh.eigenvalues().cwiseMax(0.0).asDiagonal() *
+          eh.eigenvectors().transpose();
+      EXPECT_LE((P - direct).cwiseAbs().maxCoeff(), 1e-12 * scale) << "triangle " << f;
       if (eh.eigenvalues().minCoeff() < -1e-9 * scale) ++indefinite;
     }
     const Eigen::MatrixXd Hg = dense_hessian(E, x, true);
@@ -571,6 +577,11 @@ TEST(MembranePerf, Rectangle100x100Timing) {
     E.add_hessian(x, T, true);
   }
   const double t_psd = ms_per_call(t0, reps);
+  // The element kernel alone (no triplet output), to tell compute from memory traffic.
+  t0 = clock::now();
+  for (int r = 0; r < reps; ++r)
+    for (int f = 0; f < mesh.num_triangles(); ++f) sink += E.element_hessian(x, f, false)(0, 0);
+  const double t_kernel = ms_per_call(t0, reps);
   int indefinite = 0;  // not timed
   for (int f = 0; f < mesh.num_triangles(); ++f)
     if (Eigen::SelfAdjointEigenSolver<MembraneEnergy::ElementHessian>(
@@ -580,9 +591,9 @@ TEST(MembranePerf, Rectangle100x100Timing) {
       ++indefinite;
   const int nf = mesh.num_triangles();
   std::printf("  [perf] 100x100 nodes, %d triangles: value %.3f ms, gradient %.3f ms, "
-              "hessian %.3f ms, hessian+psd %.3f ms (%d elements indefinite); "
-              "value+gradient+hessian %.3f ms = %.0f ns/triangle\n",
-              nf, t_val, t_grad, t_hess, t_psd, indefinite, t_val + t_grad + t_hess,
+              "hessian %.3f ms (element kernels alone %.3f ms), hessian+psd %.3f ms "
+              "(%d elements indefinite); value+gradient+hessian %.3f ms = %.0f ns/triangle\n",
+              nf, t_val, t_grad, t_hess, t_kernel, t_psd, indefinite, t_val + t_grad + t_hess,
               1e6 * (t_val + t_grad + t_hess) / nf);
   EXPECT_TRUE(std::isfinite(sink));
   EXPECT_EQ(T.size(), 81u * nf);
