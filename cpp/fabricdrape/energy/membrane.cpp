@@ -165,7 +165,29 @@ void MembraneEnergy::check_positions(const Eigen::Ref<const Eigen::VectorXd>& x)
   }
 }
 
+void MembraneEnergy::check_element(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const {
+  ViolationList v("membrane energy");
+  if (x.size() != 3 * static_cast<Eigen::Index>(num_nodes_))
+    v.add("x", std::to_string(x.size()) + " values",
+          "must have 3 * #V = " + std::to_string(3 * num_nodes_) + " values");
+  if (f < 0 || f >= num_triangles())
+    v.add("f", std::to_string(f), "must be in [0, " + std::to_string(num_triangles()) + ")");
+  v.throw_if_any();
+}
+
 double MembraneEnergy::element_value(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const {
+  check_element(x, f);
+  return element_value_unchecked(x, f);
+}
+
+MembraneEnergy::ElementHessian MembraneEnergy::element_hessian(
+    const Eigen::Ref<const Eigen::VectorXd>& x, int f, bool project_psd) const {
+  check_element(x, f);
+  return element_hessian_unchecked(x, f, project_psd);
+}
+
+double MembraneEnergy::element_value_unchecked(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                               int f) const {
   const Kinematics k = kinematics(x.data(), tris_(f, 0), tris_(f, 1), tris_(f, 2), dm_inv_[f]);
   return 0.5 * area_(f) * k.e.dot(C_[panel_[f]] * k.e);
 }
@@ -173,7 +195,7 @@ double MembraneEnergy::element_value(const Eigen::Ref<const Eigen::VectorXd>& x,
 double MembraneEnergy::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_positions(x);
   double E = 0.0;
-  for (int f = 0; f < num_triangles(); ++f) E += element_value(x, f);
+  for (int f = 0; f < num_triangles(); ++f) E += element_value_unchecked(x, f);
   return E;
 }
 
@@ -199,7 +221,7 @@ void MembraneEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
   }
 }
 
-MembraneEnergy::ElementHessian MembraneEnergy::element_hessian(
+MembraneEnergy::ElementHessian MembraneEnergy::element_hessian_unchecked(
     const Eigen::Ref<const Eigen::VectorXd>& x, int f, bool project_psd) const {
   const Kinematics k = kinematics(x.data(), tris_(f, 0), tris_(f, 1), tris_(f, 2), dm_inv_[f]);
   const Eigen::Matrix3d& C = C_[panel_[f]];
@@ -230,7 +252,7 @@ void MembraneEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Tri
   check_positions(x);
   hess.reserve(hess.size() + 81 * static_cast<size_t>(num_triangles()));
   for (int f = 0; f < num_triangles(); ++f) {
-    const ElementHessian H = element_hessian(x, f, project_psd);
+    const ElementHessian H = element_hessian_unchecked(x, f, project_psd);
     int dof[9];
     for (int n = 0; n < 3; ++n)
       for (int i = 0; i < 3; ++i) dof[3 * n + i] = 3 * tris_(f, n) + i;

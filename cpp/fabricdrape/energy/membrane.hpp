@@ -63,9 +63,11 @@ class MembraneEnergy : public EnergyTerm {
   void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
                    bool project_psd) const override;
 
-  /// Energy of triangle `f` alone, J.
+  /// Energy of triangle `f` alone, J. Checks the size of x and the range of f (InvalidInput)
+  /// but, to stay O(1), not that x is finite.
   double element_value(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const;
   /// Hessian of triangle `f` alone (see ElementHessian), N/m, optionally PSD-projected.
+  /// Checks as element_value.
   ElementHessian element_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, int f,
                                  bool project_psd) const;
 
@@ -82,6 +84,10 @@ class MembraneEnergy : public EnergyTerm {
 
  private:
   void check_positions(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  void check_element(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const;
+  double element_value_unchecked(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const;
+  ElementHessian element_hessian_unchecked(const Eigen::Ref<const Eigen::VectorXd>& x, int f,
+                                           bool project_psd) const;
 
   int num_nodes_;
   Eigen::MatrixX3i tris_;                 // #F x 3 node indices

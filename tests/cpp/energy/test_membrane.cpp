@@ -540,6 +540,8 @@ TEST(MembraneInput, RefusesBadTensorsAndPositions) {
   }
   Triplets T;
   EXPECT_THROW(E.add_hessian(x, T, true), InvalidInput);
+  EXPECT_THROW(E.element_hessian(x, E.num_triangles(), false), InvalidInput);
+  EXPECT_THROW(E.element_value(x.head(3), 0), InvalidInput);
   EXPECT_THROW(E.add_gradient(x, g), InvalidInput);
   EXPECT_THROW(E.strains(x), InvalidInput);
 }
