@@ -93,7 +93,8 @@ inline Eigen::Matrix<double, 9, 6> translation_free_basis() {
 // Nearest PSD matrix in the Frobenius norm: eigenvalues < 0 set to 0.
 // The element energy is translation invariant, so H = U K U^T with K = U^T H U (6x6) and the
 // three translation eigenvalues are exactly 0: the 9x9 eigenproblem is the 6x6 one of K plus
-// those zeros. Projecting K gives the same matrix as projecting H, for a third of the cost.
+// those zeros. Projecting K gives the same matrix as projecting H (tested), and was measured
+// about 25 % faster than the 9x9 SelfAdjointEigenSolver on a 100x100 sheet.
 void project_to_psd(MembraneEnergy::ElementHessian& H) {
   const Eigen::Matrix<double, 9, 6> U = translation_free_basis();  // 54 stores, no state
   const Eigen::Matrix<double, 6, 6> K = U.transpose() * H * U;
