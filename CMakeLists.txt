@@ -61,6 +61,9 @@ target_link_libraries(fabricdrape_core
 # Debian's Simbody is built without NDEBUG and its State layout depends on it: every file
 # that includes Simbody headers must be compiled with NDEBUG undefined (docs/stack.md).
 target_compile_options(fabricdrape_core PUBLIC -UNDEBUG)
+# -UNDEBUG would also switch on Eigen's internal assertions in every hot loop; Eigen has its
+# own switch, which changes no layout.
+target_compile_definitions(fabricdrape_core PUBLIC $<$<NOT:$<CONFIG:Debug>>:EIGEN_NO_DEBUG>)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(fabricdrape_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
   target_compile_options(fabricdrape_cvode PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -6,4 +6,7 @@
 void define_error(pybind11::module_& m);
 void define_fabric(pybind11::module_& m);
 void define_cloth_mesh(pybind11::module_& m);
+void define_integrator_stats(pybind11::module_& m);
+void define_mesh_io(pybind11::module_& m);
+void define_triangle_mesh_tree(pybind11::module_& m);
 void define_diagnostics(pybind11::module_& m);

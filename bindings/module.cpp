@@ -9,5 +9,8 @@ PYBIND11_MODULE(_core, m) {
   define_error(m);
   define_fabric(m);
   define_cloth_mesh(m);
+  define_integrator_stats(m);
+  define_mesh_io(m);
+  define_triangle_mesh_tree(m);
   define_diagnostics(m);
 }

@@ -72,6 +72,20 @@ inline Mat32 shape_gradients(const Eigen::Matrix2d& dm_inv) {
   return G;
 }
 
+// de/dx (3x9, 1/m) of one triangle: rows at corner k are [G(k,0) f1^T], [G(k,1) f2^T],
+// [G(k,0) f2^T + G(k,1) f1^T] (derivation at the top of this file).
+inline Mat39 strain_jacobian(const Kinematics& k, const Mat32& G) {
+  const auto f1 = k.F.col(0).transpose();
+  const auto f2 = k.F.col(1).transpose();
+  Mat39 B;
+  for (int n = 0; n < 3; ++n) {
+    B.block<1, 3>(0, 3 * n) = G(n, 0) * f1;
+    B.block<1, 3>(1, 3 * n) = G(n, 1) * f2;
+    B.block<1, 3>(2, 3 * n) = G(n, 0) * f2 + G(n, 1) * f1;
+  }
+  return B;
+}
+
 inline Eigen::Matrix2d stress_tensor(const Eigen::Vector3d& s) {
   Eigen::Matrix2d S;
   S << s(0), s(2), s(2), s(1);
@@ -228,14 +242,7 @@ MembraneEnergy::ElementHessian MembraneEnergy::element_hessian_unchecked(
   const Eigen::Matrix3d& C = C_[panel_[f]];
   const Eigen::Vector3d s = C * k.e;
   const Mat32 G = shape_gradients(dm_inv_[f]);
-  const auto f1 = k.F.col(0).transpose();
-  const auto f2 = k.F.col(1).transpose();
-  Mat39 B;  // de/dx
-  for (int n = 0; n < 3; ++n) {
-    B.block<1, 3>(0, 3 * n) = G(n, 0) * f1;
-    B.block<1, 3>(1, 3 * n) = G(n, 1) * f2;
-    B.block<1, 3>(2, 3 * n) = G(n, 0) * f2 + G(n, 1) * f1;
-  }
+  const Mat39 B = strain_jacobian(k, G);
   const double A0 = area_(f);
   ElementHessian H;
   H.noalias() = B.transpose() * (A0 * C) * B;
@@ -260,6 +267,49 @@ void MembraneEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Tri
     // All 81 entries, zeros included, so the sparsity pattern does not depend on the state.
     for (int j = 0; j < 9; ++j)
       for (int i = 0; i < 9; ++i) hess.emplace_back(dof[i], dof[j], H(i, j));
+  }
+}
+
+// Strain-rate damping (Baraff & Witkin 1998, sec. 4.5: d = -k_d dC/dx dC/dt with the strain
+// as condition): the strain rate of a triangle is de/dt = B v (B = de/dx), and the viscous
+// force  F_d = -beta A0 B^T C (B v)  is the gradient in v of the dissipation potential
+// beta/2 A0 (B v)^T C (B v), so it always dissipates. dF_d/dv = -beta A0 B^T C B exactly;
+// dF_d/dx (from B's dependence on x) is left out, being O(beta |v|).
+void MembraneEnergy::add_strain_rate_damping(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                             const Eigen::Ref<const Eigen::VectorXd>& v,
+                                             double beta_s, Eigen::Ref<Eigen::VectorXd> F) const {
+  check_positions(x);
+  if (v.size() != x.size() || F.size() != x.size())
+    throw InvalidInput("membrane damping",
+                       {{"v, F", std::to_string(v.size()) + ", " + std::to_string(F.size()) +
+                                     " values",
+                         "must have 3 * #V = " + std::to_string(x.size()) + " values"}});
+  const double* xp = x.data();
+  const double* vp = v.data();
+  double* Fp = F.data();
+  for (int f = 0; f < num_triangles(); ++f) {
+    const int n3[3] = {tris_(f, 0), tris_(f, 1), tris_(f, 2)};
+    const Kinematics k = kinematics(xp, n3[0], n3[1], n3[2], dm_inv_[f]);
+    const Mat39 B = strain_jacobian(k, shape_gradients(dm_inv_[f]));
+    Eigen::Matrix<double, 9, 1> ve;
+    for (int n = 0; n < 3; ++n) ve.segment<3>(3 * n) = Eigen::Map<const Eigen::Vector3d>(vp + 3 * n3[n]);
+    const Eigen::Vector3d rate = B * ve;
+    const Eigen::Matrix<double, 9, 1> fe = -(beta_s * area_(f)) * (B.transpose() * (C_[panel_[f]] * rate));
+    for (int n = 0; n < 3; ++n) Eigen::Map<Eigen::Vector3d>(Fp + 3 * n3[n]) += fe.segment<3>(3 * n);
+  }
+}
+
+void MembraneEnergy::add_strain_rate_damping_jacobian(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                      double beta_s, Triplets& dFdv) const {
+  check_positions(x);
+  dFdv.reserve(dFdv.size() + 81 * static_cast<size_t>(num_triangles()));
+  for (int f = 0; f < num_triangles(); ++f) {
+    const Kinematics k = kinematics(x.data(), tris_(f, 0), tris_(f, 1), tris_(f, 2), dm_inv_[f]);
+    const Mat39 B = strain_jacobian(k, shape_gradients(dm_inv_[f]));
+    const ElementHessian D = -(beta_s * area_(f)) * (B.transpose() * C_[panel_[f]] * B);
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 9; ++i)
+        dFdv.emplace_back(3 * tris_(f, i / 3) + i % 3, 3 * tris_(f, j / 3) + j % 3, D(i, j));
   }
 }
 

@@ -74,6 +74,17 @@ class MembraneEnergy : public EnergyTerm {
   /// Green strains and principal strains of every triangle at positions x (3*#V, m).
   MembraneStrains strains(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
+  /// Adds the strain-rate (viscous) membrane force -beta A0 B^T C_G B v per triangle
+  /// (B = de/dx; Baraff & Witkin 1998, sec. 4.5) at positions x (3 #V, m) and velocities v
+  /// (3 #V, m/s) to F (3 #V, N). beta_s (s) scales the elastic tensor into a viscous one.
+  void add_strain_rate_damping(const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& v, double beta_s,
+                               Eigen::Ref<Eigen::VectorXd> F) const;
+  /// Appends its exact velocity Jacobian -beta A0 B^T C_G B (N s/m, symmetric NSD) as
+  /// triplets, 81 per triangle.
+  void add_strain_rate_damping_jacobian(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                        double beta_s, Triplets& dFdv) const;
+
   int num_nodes() const { return num_nodes_; }
   int num_triangles() const { return static_cast<int>(tris_.rows()); }
   /// Inverse rest edge matrix of triangle f, Dm^-1 with Dm = [X_b - X_a, X_c - X_a] in the

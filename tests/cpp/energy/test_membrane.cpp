@@ -600,3 +600,46 @@ TEST(MembranePerf, Rectangle100x100Timing) {
   EXPECT_TRUE(std::isfinite(sink));
   EXPECT_EQ(T.size(), 81u * nf);
 }
+
+// The strain-rate damping force: FD of its v-Jacobian, zero for rigid velocities, and it
+// dissipates (v . F_d <= 0).
+TEST(MembraneDamping, JacobianDissipationAndRigidInvariance) {
+  using namespace fabricdrape;
+  const ClothMesh mesh = make_rectangle(0.3, 0.2, 5, 4, 0.4);
+  Eigen::Matrix3d C;
+  C << 3000, 300, 0, 300, 2500, 0, 0, 0, 50;
+  const MembraneEnergy E(mesh, {C});
+  const int n = 3 * mesh.num_nodes();
+  Eigen::VectorXd x(n);
+  const Eigen::MatrixX3d X = horizontal_sheet(mesh.pattern_uv_m(), 0.0);
+  std::srand(7);
+  for (int i = 0; i < mesh.num_nodes(); ++i) x.segment<3>(3 * i) = X.row(i).transpose();
+  x += 0.01 * Eigen::VectorXd::Random(n);
+  const Eigen::VectorXd v = Eigen::VectorXd::Random(n);
+  const double beta = 1e-3;
+  Triplets t;
+  E.add_strain_rate_damping_jacobian(x, beta, t);
+  Eigen::SparseMatrix<double> J(n, n);
+  J.setFromTriplets(t.begin(), t.end());
+  Eigen::VectorXd F0 = Eigen::VectorXd::Zero(n);
+  E.add_strain_rate_damping(x, v, beta, F0);
+  // The force is linear in v: F(v) = J v exactly (up to rounding).
+  EXPECT_LT((Eigen::VectorXd(J * v) - F0).norm(), 1e-12 * F0.norm());
+  for (int j = 0; j < n; j += 5) {  // central differences in v
+    Eigen::VectorXd vp = v, vm = v, Fp = Eigen::VectorXd::Zero(n), Fm = Eigen::VectorXd::Zero(n);
+    vp(j) += 1e-4;
+    vm(j) -= 1e-4;
+    E.add_strain_rate_damping(x, vp, beta, Fp);
+    E.add_strain_rate_damping(x, vm, beta, Fm);
+    const Eigen::VectorXd col = (Fp - Fm) / 2e-4;
+    EXPECT_LT((col - Eigen::VectorXd(J.col(j))).norm(), 1e-8 * (1 + col.norm())) << j;
+  }
+  EXPECT_LT(v.dot(F0), 0.0);  // dissipative
+  Eigen::VectorXd vr(n);      // a rigid translation + rotation about y has no strain rate
+  const Eigen::Vector3d w(0.0, 2.0, 0.0), u(0.3, -1.0, 0.2);
+  for (int i = 0; i < mesh.num_nodes(); ++i)
+    vr.segment<3>(3 * i) = u + w.cross(Eigen::Vector3d(x.segment<3>(3 * i)));
+  Eigen::VectorXd Fr = Eigen::VectorXd::Zero(n);
+  E.add_strain_rate_damping(x, vr, beta, Fr);
+  EXPECT_LT(Fr.norm(), 1e-10 * F0.norm() * vr.norm() / v.norm());
+}

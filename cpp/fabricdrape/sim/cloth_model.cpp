@@ -1,0 +1,119 @@
+#include "fabricdrape/sim/cloth_model.hpp"
+
+#include <cmath>
+
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+
+ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
+                       ClothModelOptions options)
+    : mesh_(std::move(mesh)), fabrics_(std::move(fabric_per_panel)), options_(options) {
+  ViolationList v("cloth model");
+  if (fabrics_.size() != mesh_.panels().size())
+    v.add("fabric_per_panel", std::to_string(fabrics_.size()) + " fabrics",
+          "must have one fabric per panel (" + std::to_string(mesh_.panels().size()) + ")");
+  if (!options_.gravity_m_s2.allFinite())
+    v.add("gravity_m_s2", "non-finite", "must be a finite 3-vector");
+  v.require_non_negative("damping.alpha_1_s", options_.damping.alpha_1_s, "1/s");
+  v.require_non_negative("damping.membrane_beta_s", options_.damping.membrane_beta_s, "s");
+  v.throw_if_any();
+
+  std::vector<double> rho;
+  std::vector<Eigen::Matrix3d> CG, CB;
+  for (const Fabric& f : fabrics_) {
+    rho.push_back(f.moduli().rho);
+    CG.push_back(f.C_membrane());
+    CB.push_back(f.C_bending());
+  }
+  masses_ = mesh_.lumped_masses_kg(rho);
+  masses3_.resize(3 * masses_.size());
+  for (Eigen::Index i = 0; i < masses_.size(); ++i) masses3_.segment<3>(3 * i).setConstant(masses_(i));
+  contact_ = options_.contact ? *options_.contact : contact_parameters_for(fabrics_.front());
+  friction_ = options_.friction ? *options_.friction : friction_parameters_for(fabrics_.front());
+  membrane_ = std::make_unique<MembraneEnergy>(mesh_, CG);
+  bending_ = std::make_unique<BendingEnergy>(mesh_, CB);
+  gravity_ = std::make_unique<GravityEnergy>(masses_, options_.gravity_m_s2);
+  // Validate the contact and friction parameters once, with no obstacle.
+  CoulombFriction(ContactBarrier(masses_, {}, contact_), friction_);
+}
+
+ContactBarrier ClothModel::barrier(std::vector<PosedObstacle> obstacles) const {
+  return ContactBarrier(masses_, std::move(obstacles), contact_);
+}
+
+bool ClothModel::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
+                            const std::vector<PosedObstacle>& obstacles) const {
+  if (!x.allFinite()) return false;
+  return barrier(obstacles).admissible(x);
+}
+
+void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>& v,
+                        const std::vector<PosedObstacle>& obstacles,
+                        Eigen::Ref<Eigen::VectorXd> F, Eigen::VectorXd* contact_force) const {
+  // F = -dE/dx for the conservative terms
+  Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
+  membrane_->add_gradient(x, grad);
+  bending_->add_gradient(x, grad);
+  gravity_->add_gradient(x, grad);
+  F = -grad;
+  // damping: -alpha M v and the membrane strain-rate term
+  F.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
+  if (options_.damping.membrane_beta_s > 0)
+    membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, F);
+  if (!obstacles.empty()) {
+    const ContactBarrier b = barrier(obstacles);
+    Eigen::VectorXd fc = Eigen::VectorXd::Zero(x.size());
+    b.add_gradient(x, fc);
+    fc = -fc;
+    CoulombFriction(b, friction_).add_force(x, v, fc);
+    F += fc;
+    if (contact_force) *contact_force = std::move(fc);
+  } else if (contact_force) {
+    contact_force->setZero(x.size());
+  }
+}
+
+void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& v,
+                           const std::vector<PosedObstacle>& obstacles, Triplets& K,
+                           Triplets& C) const {
+  const bool psd = options_.project_psd;
+  // Hessians of the conservative terms; K = -H.
+  Triplets H;
+  H.reserve(static_cast<size_t>(mesh_.num_triangles()) * (81 + 324) + 9 * masses_.size());
+  membrane_->add_hessian(x, H, psd);
+  bending_->add_hessian(x, H, psd);
+  ContactBarrier b = barrier(obstacles);
+  if (!obstacles.empty()) b.add_hessian(x, H, psd);
+  K.clear();
+  K.reserve(H.size() + 9 * masses_.size());
+  for (const auto& t : H) K.emplace_back(t.row(), t.col(), -t.value());
+  C.clear();
+  for (int i = 0; i < num_nodes(); ++i)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {  // fixed pattern: every node's diagonal block
+        K.emplace_back(3 * i + r, 3 * i + c, 0.0);
+        C.emplace_back(3 * i + r, 3 * i + c, r == c ? -options_.damping.alpha_1_s * masses_(i) : 0.0);
+      }
+  if (options_.damping.membrane_beta_s > 0)
+    membrane_->add_strain_rate_damping_jacobian(x, options_.damping.membrane_beta_s, C);
+  if (!obstacles.empty()) {
+    const CoulombFriction fr(b, friction_);
+    fr.add_jacobian_x(x, v, K);
+    fr.add_jacobian_v(x, v, C);
+  }
+}
+
+ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   const std::vector<PosedObstacle>& obstacles) const {
+  ClothEnergies e;
+  e.membrane_J = membrane_->value(x);
+  e.bending_J = bending_->value(x);
+  e.gravity_J = gravity_->value(x);
+  e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
+  return e;
+}
+
+}  // namespace fabricdrape

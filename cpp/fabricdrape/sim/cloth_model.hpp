@@ -1,0 +1,121 @@
+// The immutable model of one cloth: rest mesh, fabric per panel, masses, and every force on
+// its nodes (elastic, gravity, damping, contact with rigid obstacles, friction).
+//
+// This is the "mjModel" of the cloth: built once, const afterwards, shareable between
+// threads and runs; positions and velocities live elsewhere (ClothSubsystem's Z states, or
+// any caller's vectors). Obstacles are passed to each evaluation because they may move.
+//
+// Sign conventions: F is the generalised force on the nodes (3 #V, N); K = dF/dx (N/m) and
+// C = dF/dv (N s/m). For conservative terms K = -Hessian.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "fabricdrape/cloth/cloth_mesh.hpp"
+#include "fabricdrape/contact/contact_barrier.hpp"
+#include "fabricdrape/contact/friction.hpp"
+#include "fabricdrape/contact/obstacle_shape.hpp"
+#include "fabricdrape/energy/bending.hpp"
+#include "fabricdrape/energy/energy_term.hpp"
+#include "fabricdrape/energy/gravity.hpp"
+#include "fabricdrape/energy/membrane.hpp"
+#include "fabricdrape/fabric/fabric.hpp"
+
+namespace fabricdrape {
+
+/// Damping of the cloth (all documented defaults are physical orders of magnitude, not
+/// tuning for a scene).
+struct DampingParameters {
+  /// Mass-proportional damping, 1/s: F = -alpha m v per node. Stands in for air drag
+  /// (a 0.1-0.2 kg/m^2 fabric moving at 1 m/s through still air meets a drag of order
+  /// 1 N/m^2, i.e. an acceleration of several m/s^2; the linear law with alpha = 0.5 1/s is
+  /// deliberately weaker so as not to slow the fall visibly).
+  double alpha_1_s = 0.5;
+  /// Membrane strain-rate damping, s: the viscous membrane force is
+  /// -beta * A * J^T C_G J v per triangle (J = de/dx, so J v is the strain rate), after
+  /// Baraff & Witkin 1998, sec. 4.5 ("condition" damping d = -k_d dC/dx dC/dt). With
+  /// beta = 1e-4 s the fastest membrane modes of a 2 cm mesh (about 1e4 rad/s for
+  /// D/rho ~ 3e4 m^2/s^2) are damped near critically (zeta = beta omega / 2 ~ 0.5) while
+  /// drape-scale motion (1-10 rad/s) is untouched (zeta < 1e-3).
+  double membrane_beta_s = 1e-4;
+};
+
+/// Options of a ClothModel.
+struct ClothModelOptions {
+  Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0.0, -kStandardGravity_m_s2, 0.0);
+  DampingParameters damping;
+  /// Contact barrier parameters; thickness_m defaults to half the first panel's fabric
+  /// thickness (contact_parameters_for).
+  std::optional<ContactParameters> contact;
+  /// Friction; mu defaults to the first panel's fabric friction (friction_parameters_for).
+  std::optional<FrictionParameters> friction;
+  /// Project element Hessians to PSD (keeps the Newton matrix SPD).
+  bool project_psd = true;
+};
+
+/// Forces and Jacobians at one state, for statistics.
+struct ClothEnergies {
+  double membrane_J = 0, bending_J = 0, gravity_J = 0, contact_J = 0;
+  double total_J() const { return membrane_J + bending_J + gravity_J + contact_J; }
+};
+
+class ClothModel {
+ public:
+  /// `fabric_per_panel`: one Fabric per mesh panel (mesh.panels() order).
+  /// Throws InvalidInput naming every mismatch.
+  ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
+             ClothModelOptions options = {});
+
+  const ClothMesh& mesh() const { return mesh_; }
+  const std::vector<Fabric>& fabrics() const { return fabrics_; }
+  const ClothModelOptions& options() const { return options_; }
+  int num_nodes() const { return mesh_.num_nodes(); }
+  /// Lumped node masses, kg (#V).
+  const Eigen::VectorXd& masses_kg() const { return masses_; }
+  const ContactParameters& contact_parameters() const { return contact_; }
+  const FrictionParameters& friction_parameters() const { return friction_; }
+  const MembraneEnergy& membrane() const { return *membrane_; }
+  const BendingEnergy& bending() const { return *bending_; }
+
+  /// The barrier against `obstacles` (posed at the evaluation time).
+  ContactBarrier barrier(std::vector<PosedObstacle> obstacles) const;
+
+  /// True when x is finite and no node is at or inside the contact offset of an obstacle.
+  bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                  const std::vector<PosedObstacle>& obstacles) const;
+
+  /// Total force on the nodes (3 #V, N), written into F. Requires admissible(x).
+  /// If `contact_force_N` is given, the per-node contact + friction force (3 #V, N) is
+  /// written there too (for reactions on the obstacle bodies).
+  void forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
+              const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
+              const std::vector<PosedObstacle>& obstacles, Eigen::Ref<Eigen::VectorXd> F_N,
+              Eigen::VectorXd* contact_force_N = nullptr) const;
+
+  /// K = dF/dx and C = dF/dv as triplets (3 #V square). Every node's 3x3 diagonal block is
+  /// present (zeros included) so the sparsity pattern does not change with the contacts.
+  /// The damping forces' dependence on x is neglected in K (it is O(beta |v|)).
+  void jacobians(const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                 const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
+                 const std::vector<PosedObstacle>& obstacles, Triplets& K, Triplets& C) const;
+
+  /// Potential energies by term, J.
+  ClothEnergies energies(const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                         const std::vector<PosedObstacle>& obstacles) const;
+
+ private:
+  ClothMesh mesh_;
+  std::vector<Fabric> fabrics_;
+  ClothModelOptions options_;
+  Eigen::VectorXd masses_;
+  Eigen::VectorXd masses3_;  // per dof
+  ContactParameters contact_;
+  FrictionParameters friction_;
+  std::unique_ptr<MembraneEnergy> membrane_;
+  std::unique_ptr<BendingEnergy> bending_;
+  std::unique_ptr<GravityEnergy> gravity_;
+};
+
+}  // namespace fabricdrape
