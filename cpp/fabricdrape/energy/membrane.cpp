@@ -273,8 +273,12 @@ void MembraneEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Tri
 // Strain-rate damping (Baraff & Witkin 1998, sec. 4.5: d = -k_d dC/dx dC/dt with the strain
 // as condition): the strain rate of a triangle is de/dt = B v (B = de/dx), and the viscous
 // force  F_d = -beta A0 B^T C (B v)  is the gradient in v of the dissipation potential
-// beta/2 A0 (B v)^T C (B v), so it always dissipates. dF_d/dv = -beta A0 B^T C B exactly;
-// dF_d/dx (from B's dependence on x) is left out, being O(beta |v|).
+// beta/2 A0 (B v)^T C (B v), so it always dissipates. dF_d/dv = -beta A0 B^T C B.
+// dF_d/dx: with Fdot = [fdot1, fdot2] the velocity gradient, the rate r = B v =
+// [f1.fdot1, f2.fdot2, f1.fdot2 + f2.fdot1] has dr/dx = Bdot (B with f replaced by fdot),
+// and B^T sigma (sigma = C r) has the derivative (G S_sigma G^T) (x) I3 like the geometric
+// stiffness, so dF_d/dx = -beta A0 [B^T C Bdot + (G S_sigma G^T) (x) I3]. Without it the
+// Newton iterations of the implicit integrator converge visibly worse on a moving cloth.
 void MembraneEnergy::add_strain_rate_damping(const Eigen::Ref<const Eigen::VectorXd>& x,
                                              const Eigen::Ref<const Eigen::VectorXd>& v,
                                              double beta_s, Eigen::Ref<Eigen::VectorXd> F) const {
@@ -310,6 +314,38 @@ void MembraneEnergy::add_strain_rate_damping_jacobian(const Eigen::Ref<const Eig
     for (int j = 0; j < 9; ++j)
       for (int i = 0; i < 9; ++i)
         dFdv.emplace_back(3 * tris_(f, i / 3) + i % 3, 3 * tris_(f, j / 3) + j % 3, D(i, j));
+  }
+}
+
+void MembraneEnergy::add_strain_rate_damping_jacobian_x(
+    const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
+    double beta_s, Triplets& dFdx) const {
+  check_positions(x);
+  dFdx.reserve(dFdx.size() + 81 * static_cast<size_t>(num_triangles()));
+  const double* vp = v.data();
+  for (int f = 0; f < num_triangles(); ++f) {
+    const int n3[3] = {tris_(f, 0), tris_(f, 1), tris_(f, 2)};
+    const Kinematics k = kinematics(x.data(), n3[0], n3[1], n3[2], dm_inv_[f]);
+    const Mat32 G = shape_gradients(dm_inv_[f]);
+    const Mat39 B = strain_jacobian(k, G);
+    Kinematics kd;  // velocity gradient in place of the deformation gradient
+    kd.F.noalias() = Mat32::Zero();
+    for (int n = 0; n < 3; ++n)
+      kd.F += Eigen::Map<const Eigen::Vector3d>(vp + 3 * n3[n]) * G.row(n);
+    const Mat39 Bdot = strain_jacobian(kd, G);
+    Eigen::Matrix<double, 9, 1> ve;
+    for (int n = 0; n < 3; ++n) ve.segment<3>(3 * n) = Eigen::Map<const Eigen::Vector3d>(vp + 3 * n3[n]);
+    const Eigen::Matrix3d& C = C_[panel_[f]];
+    const Eigen::Vector3d sigma = C * (B * ve);
+    const double scale = -beta_s * area_(f);
+    ElementHessian D;
+    D.noalias() = scale * (B.transpose() * C * Bdot);
+    const Eigen::Matrix3d Kg = scale * G * stress_tensor(sigma) * G.transpose();
+    for (int n = 0; n < 3; ++n)
+      for (int m = 0; m < 3; ++m) D.block<3, 3>(3 * n, 3 * m).diagonal().array() += Kg(n, m);
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 9; ++i)
+        dFdx.emplace_back(3 * n3[i / 3] + i % 3, 3 * n3[j / 3] + j % 3, D(i, j));
   }
 }
 

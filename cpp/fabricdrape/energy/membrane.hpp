@@ -84,6 +84,11 @@ class MembraneEnergy : public EnergyTerm {
   /// triplets, 81 per triangle.
   void add_strain_rate_damping_jacobian(const Eigen::Ref<const Eigen::VectorXd>& x,
                                         double beta_s, Triplets& dFdv) const;
+  /// Appends its position Jacobian dF_d/dx (N/m, not symmetric) at velocities v, 81 per
+  /// triangle.
+  void add_strain_rate_damping_jacobian_x(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                          const Eigen::Ref<const Eigen::VectorXd>& v,
+                                          double beta_s, Triplets& dFdx) const;
 
   int num_nodes() const { return num_nodes_; }
   int num_triangles() const { return static_cast<int>(tris_.rows()); }

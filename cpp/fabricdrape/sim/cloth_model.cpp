@@ -1,5 +1,6 @@
 #include "fabricdrape/sim/cloth_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "fabricdrape/common/error.hpp"
@@ -29,7 +30,16 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
   masses_ = mesh_.lumped_masses_kg(rho);
   masses3_.resize(3 * masses_.size());
   for (Eigen::Index i = 0; i < masses_.size(); ++i) masses3_.segment<3>(3 * i).setConstant(masses_(i));
+  v.require_non_negative("contact_impact_speed_m_s", options_.contact_impact_speed_m_s, "m/s");
+  v.require_non_negative("contact_damping_1_s", options_.contact_damping_1_s, "1/s");
+  v.throw_if_any();
   contact_ = options_.contact ? *options_.contact : contact_parameters_for(fabrics_.front());
+  if (!contact_.kappa_1_s2) {
+    const double dhat = contact_.dhat_m, vi = options_.contact_impact_speed_m_s;
+    const double rest = kappa_for_rest_gap(dhat, contact_.rest_gap_fraction, contact_.gravity_m_s2);
+    const double impact = vi * vi / (2.0 * ipc_barrier(0.1 * dhat, dhat));
+    contact_.kappa_1_s2 = std::max(rest, impact);
+  }
   friction_ = options_.friction ? *options_.friction : friction_parameters_for(fabrics_.front());
   membrane_ = std::make_unique<MembraneEnergy>(mesh_, CG);
   bending_ = std::make_unique<BendingEnergy>(mesh_, CB);
@@ -63,16 +73,26 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (options_.damping.membrane_beta_s > 0)
     membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, F);
   if (!obstacles.empty()) {
-    const ContactBarrier b = barrier(obstacles);
-    Eigen::VectorXd fc = Eigen::VectorXd::Zero(x.size());
-    b.add_gradient(x, fc);
-    fc = -fc;
-    CoulombFriction(b, friction_).add_force(x, v, fc);
+    Eigen::VectorXd fc;
+    contact_forces(x, v, obstacles, fc);
     F += fc;
     if (contact_force) *contact_force = std::move(fc);
   } else if (contact_force) {
     contact_force->setZero(x.size());
   }
+}
+
+void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                const Eigen::Ref<const Eigen::VectorXd>& v,
+                                const std::vector<PosedObstacle>& obstacles,
+                                Eigen::VectorXd& out) const {
+  out.setZero(x.size());
+  if (obstacles.empty()) return;
+  const ContactBarrier b = barrier(obstacles);
+  b.add_gradient(x, out);
+  out = -out;
+  CoulombFriction(b, friction_).add_force(x, v, out);
+  ContactDamping(b, options_.contact_damping_1_s).add_force(x, v, out);
 }
 
 void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -97,12 +117,17 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
         K.emplace_back(3 * i + r, 3 * i + c, 0.0);
         C.emplace_back(3 * i + r, 3 * i + c, r == c ? -options_.damping.alpha_1_s * masses_(i) : 0.0);
       }
-  if (options_.damping.membrane_beta_s > 0)
+  if (options_.damping.membrane_beta_s > 0) {
     membrane_->add_strain_rate_damping_jacobian(x, options_.damping.membrane_beta_s, C);
+    membrane_->add_strain_rate_damping_jacobian_x(x, v, options_.damping.membrane_beta_s, K);
+  }
   if (!obstacles.empty()) {
     const CoulombFriction fr(b, friction_);
     fr.add_jacobian_x(x, v, K);
     fr.add_jacobian_v(x, v, C);
+    const ContactDamping cd(b, options_.contact_damping_1_s);
+    cd.add_jacobian_x(x, v, K);
+    cd.add_jacobian_v(x, C);
   }
 }
 

@@ -15,6 +15,7 @@
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
+#include "fabricdrape/contact/contact_damping.hpp"
 #include "fabricdrape/contact/friction.hpp"
 #include "fabricdrape/contact/obstacle_shape.hpp"
 #include "fabricdrape/energy/bending.hpp"
@@ -51,6 +52,15 @@ struct ClothModelOptions {
   std::optional<ContactParameters> contact;
   /// Friction; mu defaults to the first panel's fabric friction (friction_parameters_for).
   std::optional<FrictionParameters> friction;
+  /// The speed (m/s) at which cloth is expected to hit obstacles. Unless `contact` sets
+  /// kappa, the barrier stiffness is the larger of the rest-gap value and the one that
+  /// absorbs an impact at this speed within 0.1 dhat: kappa = v^2 / (2 b(0.1 dhat)), b the
+  /// IPC barrier (energy per unit mass, since the barrier is mass-weighted). Without it, a
+  /// node arriving at 1 m/s would be stopped at a gap of ~1e-12 m, which no integrator can
+  /// resolve. 2 m/s is a fall of about 0.2 m.
+  double contact_impact_speed_m_s = 2.0;
+  /// Normal contact damping c, 1/s (contact_damping.hpp).
+  double contact_damping_1_s = kDefaultContactDamping_1_s;
   /// Project element Hessians to PSD (keeps the Newton matrix SPD).
   bool project_psd = true;
 };
@@ -94,9 +104,13 @@ class ClothModel {
               const std::vector<PosedObstacle>& obstacles, Eigen::Ref<Eigen::VectorXd> F_N,
               Eigen::VectorXd* contact_force_N = nullptr) const;
 
+  /// Contact (barrier) + friction force of `obstacles` on the nodes (3 #V, N), into `out`.
+  void contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                      const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
+                      const std::vector<PosedObstacle>& obstacles, Eigen::VectorXd& out) const;
+
   /// K = dF/dx and C = dF/dv as triplets (3 #V square). Every node's 3x3 diagonal block is
   /// present (zeros included) so the sparsity pattern does not change with the contacts.
-  /// The damping forces' dependence on x is neglected in K (it is O(beta |v|)).
   void jacobians(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                  const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                  const std::vector<PosedObstacle>& obstacles, Triplets& K, Triplets& C) const;

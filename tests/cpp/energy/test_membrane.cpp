@@ -634,6 +634,20 @@ TEST(MembraneDamping, JacobianDissipationAndRigidInvariance) {
     const Eigen::VectorXd col = (Fp - Fm) / 2e-4;
     EXPECT_LT((col - Eigen::VectorXd(J.col(j))).norm(), 1e-8 * (1 + col.norm())) << j;
   }
+  // Position Jacobian against central differences in x.
+  Triplets tx;
+  E.add_strain_rate_damping_jacobian_x(x, v, beta, tx);
+  Eigen::SparseMatrix<double> Jx(n, n);
+  Jx.setFromTriplets(tx.begin(), tx.end());
+  for (int j = 0; j < n; j += 3) {
+    Eigen::VectorXd xp = x, xm = x, Fp = Eigen::VectorXd::Zero(n), Fm = Eigen::VectorXd::Zero(n);
+    xp(j) += 1e-7;
+    xm(j) -= 1e-7;
+    E.add_strain_rate_damping(xp, v, beta, Fp);
+    E.add_strain_rate_damping(xm, v, beta, Fm);
+    const Eigen::VectorXd col = (Fp - Fm) / 2e-7;
+    EXPECT_LT((col - Eigen::VectorXd(Jx.col(j))).norm(), 1e-6 * (1e-6 + col.norm())) << j;
+  }
   EXPECT_LT(v.dot(F0), 0.0);  // dissipative
   Eigen::VectorXd vr(n);      // a rigid translation + rotation about y has no strain rate
   const Eigen::Vector3d w(0.0, 2.0, 0.0), u(0.3, -1.0, 0.2);

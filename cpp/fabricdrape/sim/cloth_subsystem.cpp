@@ -1,0 +1,217 @@
+#include "fabricdrape/sim/cloth_subsystem.hpp"
+
+#include <simbody/internal/ForceSubsystemGuts.h>
+
+#include <Eigen/Geometry>
+
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+namespace {
+
+using ConstMap = Eigen::Map<const Eigen::VectorXd>;
+
+// Eigen view of a SimTK vector (Z is contiguous: one subsystem's slice of the State's Z).
+ConstMap view(const SimTK::Vector& z, int offset, int n) {
+  SimTK_ASSERT_ALWAYS(z.hasContiguousData(), "ClothSubsystem: Z must be contiguous");
+  return ConstMap(&z[0] + offset, n);
+}
+
+Eigen::Vector3d to_eigen(const SimTK::Vec3& v) { return {v[0], v[1], v[2]}; }
+SimTK::Vec3 to_simtk(const Eigen::Vector3d& v) { return {v[0], v[1], v[2]}; }
+
+class ClothGuts : public SimTK::ForceSubsystem::Guts {
+ public:
+  ClothGuts(std::shared_ptr<const ClothModel> model, Eigen::VectorXd x0, Eigen::VectorXd v0)
+      : SimTK::ForceSubsystem::Guts("fabricdrape cloth", "0.1"),
+        model_(std::move(model)),
+        x0_(std::move(x0)),
+        v0_(std::move(v0)) {}
+
+  ClothGuts* cloneImpl() const override { return new ClothGuts(*this); }
+
+  int n() const { return static_cast<int>(x0_.size()); }
+  const ClothModel& model() const { return *model_; }
+  std::vector<ObstacleBinding>& upd_obstacles() {
+    invalidateSubsystemTopologyCache();
+    return obstacles_;
+  }
+  const std::vector<ObstacleBinding>& obstacles() const { return obstacles_; }
+
+  int realizeSubsystemTopologyImpl(SimTK::State& s) const override {
+    SimTK::Vector z(2 * n());
+    for (int i = 0; i < n(); ++i) {
+      z[i] = x0_(i);
+      z[n() + i] = v0_(i);
+    }
+    z_ = allocateZ(s, z);
+    forces_ = allocateCacheEntry(s, SimTK::Stage::Dynamics,
+                                 new SimTK::Value<Eigen::VectorXd>(Eigen::VectorXd::Zero(n())));
+    return 0;
+  }
+
+  Eigen::Map<const Eigen::VectorXd> x(const SimTK::State& s) const { return view(getZ(s), 0, n()); }
+  Eigen::Map<const Eigen::VectorXd> v(const SimTK::State& s) const {
+    return view(getZ(s), n(), n());
+  }
+
+  std::vector<PosedObstacle> posed(const SimTK::State& s) const {
+    const SimTK::SimbodyMatterSubsystem& matter = getMultibodySystem().getMatterSubsystem();
+    std::vector<PosedObstacle> out;
+    out.reserve(obstacles_.size());
+    for (const ObstacleBinding& o : obstacles_) {
+      const SimTK::MobilizedBody& body = matter.getMobilizedBody(o.body);
+      const SimTK::Transform& X_GB = body.getBodyTransform(s);
+      const SimTK::SpatialVec& V_GB = body.getBodyVelocity(s);
+      Eigen::Matrix3d R_GB;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R_GB(r, c) = X_GB.R()[r][c];
+      Pose X_GS;
+      X_GS.R_WS = R_GB * o.X_BS.R_WS;
+      X_GS.p_WS = R_GB * o.X_BS.p_WS + to_eigen(X_GB.p());
+      const Eigen::Vector3d w = to_eigen(V_GB[0]);
+      const Eigen::Vector3d v_origin = to_eigen(V_GB[1]);
+      const Eigen::Vector3d v_shape = v_origin + w.cross(X_GS.p_WS - to_eigen(X_GB.p()));
+      out.emplace_back(o.shape, X_GS, v_shape, w);
+    }
+    return out;
+  }
+
+  std::vector<SimTK::SpatialVec> reactions(const SimTK::State& s) const {
+    const std::vector<PosedObstacle> all = posed(s);
+    const SimTK::SimbodyMatterSubsystem& matter = getMultibodySystem().getMatterSubsystem();
+    std::vector<SimTK::SpatialVec> out(all.size(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+    const auto xs = x(s);
+    const auto vs = v(s);
+    Eigen::VectorXd F(n()), fc;
+    for (size_t k = 0; k < all.size(); ++k) {
+      // The contact and friction force of obstacle k alone: the total force against just
+      // this obstacle minus the obstacle-free force.
+      model_->contact_forces(xs, vs, {all[k]}, fc);
+      const Eigen::Vector3d p_GB =
+          to_eigen(matter.getMobilizedBody(obstacles_[k].body).getBodyTransform(s).p());
+      Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+      for (int i = 0; i < n() / 3; ++i) {
+        const Eigen::Vector3d f = -fc.segment<3>(3 * i);  // reaction: opposite to the cloth's
+        if (f.squaredNorm() == 0.0) continue;
+        force += f;
+        moment += (Eigen::Vector3d(xs.segment<3>(3 * i)) - p_GB).cross(f);
+      }
+      out[k] = SimTK::SpatialVec(to_simtk(moment), to_simtk(force));
+    }
+    return out;
+  }
+
+  int realizeSubsystemDynamicsImpl(const SimTK::State& s) const override {
+    Eigen::VectorXd& F = SimTK::Value<Eigen::VectorXd>::updDowncast(updCacheEntry(s, forces_)).upd();
+    F.resize(n());
+    const std::vector<PosedObstacle> obst = posed(s);
+    model_->forces(x(s), v(s), obst, F);
+    if (!obstacles_.empty()) {
+      SimTK::Vector_<SimTK::SpatialVec>& body_forces =
+          getMultibodySystem().updRigidBodyForces(s, SimTK::Stage::Dynamics);
+      const std::vector<SimTK::SpatialVec> r = reactions(s);
+      for (size_t k = 0; k < r.size(); ++k) body_forces[obstacles_[k].body] += r[k];
+    }
+    return 0;
+  }
+
+  int realizeSubsystemAccelerationImpl(const SimTK::State& s) const override {
+    const Eigen::VectorXd& F = forces(s);
+    SimTK::Vector& zdot = updZDot(s);
+    const auto vs = v(s);
+    const Eigen::VectorXd& m = model_->masses_kg();
+    for (int i = 0; i < n(); ++i) {
+      zdot[i] = vs(i);
+      zdot[n() + i] = F(i) / m(i / 3);
+    }
+    return 0;
+  }
+
+  const Eigen::VectorXd& forces(const SimTK::State& s) const {
+    return SimTK::Value<Eigen::VectorXd>::downcast(getCacheEntry(s, forces_)).get();
+  }
+
+  SimTK::Real calcPotentialEnergy(const SimTK::State& s) const override {
+    return model_->energies(x(s), posed(s)).total_J();
+  }
+
+ private:
+  std::shared_ptr<const ClothModel> model_;
+  Eigen::VectorXd x0_, v0_;
+  std::vector<ObstacleBinding> obstacles_;
+  mutable SimTK::ZIndex z_;  // topology-stage indices (Simbody's idiom for subsystems)
+  mutable SimTK::CacheEntryIndex forces_;
+};
+
+const ClothGuts& cloth_guts(const ClothSubsystem& c) {
+  return static_cast<const ClothGuts&>(c.getSubsystemGuts());
+}
+
+}  // namespace
+
+ClothSubsystem::ClothSubsystem(SimTK::MultibodySystem& system,
+                               std::shared_ptr<const ClothModel> model,
+                               const Eigen::VectorXd& x0, const Eigen::VectorXd& v0) {
+  ViolationList v("cloth subsystem");
+  if (!model) v.add("model", "null", "must be a ClothModel");
+  const Eigen::Index n = model ? 3 * model->num_nodes() : 0;
+  if (x0.size() != n) v.add("x0_m", std::to_string(x0.size()) + " values", "must have 3 #V = " + std::to_string(n));
+  if (v0.size() != n) v.add("v0_m_s", std::to_string(v0.size()) + " values", "must have 3 #V = " + std::to_string(n));
+  if (x0.size() == n && !x0.allFinite()) v.add("x0_m", "non-finite", "must be finite");
+  if (v0.size() == n && !v0.allFinite()) v.add("v0_m_s", "non-finite", "must be finite");
+  v.throw_if_any();
+  adoptSubsystemGuts(new ClothGuts(std::move(model), x0, v0));
+  system.addForceSubsystem(*this);
+}
+
+int ClothSubsystem::add_obstacle(const ObstacleBinding& o) {
+  PosedObstacle check(o.shape, o.X_BS);  // validates shape and pose, throws InvalidInput
+  auto& g = static_cast<ClothGuts&>(updSubsystemGuts());
+  g.upd_obstacles().push_back(o);
+  return static_cast<int>(g.obstacles().size()) - 1;
+}
+
+const ClothModel& ClothSubsystem::model() const { return cloth_guts(*this).model(); }
+const std::vector<ObstacleBinding>& ClothSubsystem::obstacles() const { return cloth_guts(*this).obstacles(); }
+
+Eigen::VectorXd ClothSubsystem::positions(const SimTK::State& s) const { return cloth_guts(*this).x(s); }
+Eigen::VectorXd ClothSubsystem::velocities(const SimTK::State& s) const { return cloth_guts(*this).v(s); }
+
+void ClothSubsystem::set_state(SimTK::State& s, const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& v) const {
+  const ClothGuts& g = cloth_guts(*this);
+  const int n = g.n();
+  if (x.size() != n || v.size() != n)
+    throw InvalidInput("cloth state", {{"x, v", std::to_string(x.size()) + ", " + std::to_string(v.size()) + " values",
+                                        "must have 3 #V = " + std::to_string(n) + " values each"}});
+  SimTK::Vector& z = s.updZ(getMySubsystemIndex());
+  double* zp = &z[0];
+  for (int i = 0; i < n; ++i) {
+    zp[i] = x(i);
+    zp[n + i] = v(i);
+  }
+}
+
+std::vector<PosedObstacle> ClothSubsystem::posed_obstacles(const SimTK::State& s) const {
+  return cloth_guts(*this).posed(s);
+}
+
+bool ClothSubsystem::admissible(const SimTK::State& s) const {
+  return model().admissible(cloth_guts(*this).x(s), posed_obstacles(s));
+}
+
+const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {
+  return cloth_guts(*this).forces(s);
+}
+
+void ClothSubsystem::calc_jacobians(const SimTK::State& s, Triplets& K, Triplets& C) const {
+  const ClothGuts& g = cloth_guts(*this);
+  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C);
+}
+
+std::vector<SimTK::SpatialVec> ClothSubsystem::obstacle_reactions(const SimTK::State& s) const {
+  return cloth_guts(*this).reactions(s);
+}
+
+}  // namespace fabricdrape

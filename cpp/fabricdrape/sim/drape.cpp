@@ -1,0 +1,89 @@
+#include "fabricdrape/sim/drape.hpp"
+
+#include <cmath>
+
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+
+Drape::Drape(Scene& scene, DrapeOptions options) : scene_(scene), options_(std::move(options)) {
+  SimTK::State s0 = scene_.initial_state();
+  const ClothSubsystem& cloth = scene_.cloth();
+  const Eigen::VectorXd x0 = cloth.positions(s0), v0 = cloth.velocities(s0);
+  // Refuse an intersecting start before any time is spent, saying where.
+  const std::vector<PosedObstacle> obst = cloth.posed_obstacles(s0);
+  const ContactBarrier barrier = cloth.model().barrier(obst);
+  if (!x0.allFinite()) throw InvalidInput("drape start", {{"x0", "non-finite", "positions must be finite"}});
+  if (!barrier.admissible(x0)) {
+    ViolationList v("drape start: the cloth intersects an obstacle");
+    const double offset = barrier.thickness_m();
+    int reported = 0, count = 0;
+    for (int i = 0; i < cloth.model().num_nodes(); ++i)
+      for (size_t k = 0; k < obst.size(); ++k) {
+        const Eigen::Vector3d p = x0.segment<3>(3 * i);
+        const double gap = obst[k].distance_m(p) - offset;
+        if (gap <= 0) {
+          ++count;
+          if (reported++ < 5)
+            v.add("node " + std::to_string(i) + " at (" + format_number(p.x(), 4) + ", " +
+                      format_number(p.y(), 4) + ", " + format_number(p.z(), 4) + ") m",
+                  "gap " + format_number(gap, 4) + " m to obstacle " + std::to_string(k) + " (" +
+                      obst[k].shape().kind() + ")",
+                  "every node must start outside the contact offset " + format_number(offset, 3) + " m");
+        }
+      }
+    if (count > 5) v.add("nodes", std::to_string(count) + " inside", "only the first 5 are listed");
+    v.throw_if_any();
+  }
+  problem_ = std::make_unique<ClothProblem>(scene_, s0);
+  if (options_.integrator == IntegratorKind::cvode)
+    cvode_ = std::make_unique<CvodeIntegrator>(*problem_, 0.0, x0, v0, options_.cvode);
+  else
+    euler_ = std::make_unique<ImplicitEuler>(*problem_, 0.0, x0, v0, options_.implicit_euler);
+}
+
+Drape::~Drape() = default;
+
+void Drape::advance_to(double t) {
+  if (!std::isfinite(t) || t < time_s())
+    throw InvalidInput("drape", {{"t_s", format_number(t), "must be finite and >= the current time " + format_number(time_s())}});
+  if (cvode_)
+    cvode_->advance_to(t);
+  else
+    euler_->advance_to(t);
+}
+
+double Drape::time_s() const { return cvode_ ? cvode_->t() : euler_->t(); }
+const Eigen::VectorXd& Drape::x() const { return cvode_ ? cvode_->x() : euler_->x(); }
+const Eigen::VectorXd& Drape::v() const { return cvode_ ? cvode_->v() : euler_->v(); }
+IntegratorStats Drape::stats() const { return cvode_ ? cvode_->stats() : euler_->stats(); }
+
+double Drape::kinetic_energy_J() const {
+  const Eigen::VectorXd& m = scene_.model().masses_kg();
+  const Eigen::VectorXd& vel = v();
+  double ke = 0;
+  for (Eigen::Index i = 0; i < m.size(); ++i) ke += 0.5 * m(i) * vel.segment<3>(3 * i).squaredNorm();
+  return ke;
+}
+
+double Drape::rms_speed_m_s() const {
+  return std::sqrt(2.0 * kinetic_energy_J() / scene_.model().masses_kg().sum());
+}
+
+double Drape::max_relative_force() const {
+  SimTK::State s = problem_->accepted_state();
+  scene_.system().realize(s, SimTK::Stage::Dynamics);
+  const Eigen::VectorXd& F = scene_.cloth().forces(s);
+  const Eigen::VectorXd& m = scene_.model().masses_kg();
+  const double g = scene_.model().options().gravity_m_s2.norm();
+  double worst = 0;
+  for (Eigen::Index i = 0; i < m.size(); ++i)
+    worst = std::max(worst, F.segment<3>(3 * i).norm() / (m(i) * (g > 0 ? g : 1.0)));
+  return worst;
+}
+
+bool Drape::at_rest(const RestTolerances& tol) const {
+  return rms_speed_m_s() <= tol.rms_speed_m_s && max_relative_force() <= tol.max_relative_force;
+}
+
+}  // namespace fabricdrape

@@ -1,0 +1,79 @@
+// Running a drape: integrate a Scene in time with CVODE (or the fixed-step implicit Euler
+// baseline), report statistics, decide when the cloth is at rest, and keep the last good
+// state when the integration fails.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "fabricdrape/integrate/cvode_integrator.hpp"
+#include "fabricdrape/integrate/implicit_euler.hpp"
+#include "fabricdrape/sim/cloth_problem.hpp"
+
+namespace fabricdrape {
+
+enum class IntegratorKind { cvode, implicit_euler };
+
+/// Options of a Drape. Tolerance defaults are for draping (mm-scale accuracy), not for
+/// benchmarks of the integrator itself.
+struct DrapeOptions {
+  IntegratorKind integrator = IntegratorKind::cvode;
+  /// CVODE defaults for drapes: rtol 1e-4, position atol 1e-5 m (0.01 mm), velocity atol
+  /// 1e-4 m/s, steps of at most 0.02 s so contact is never stepped over.
+  CvodeOptions cvode = [] {
+    CvodeOptions o;
+    o.rtol = 1e-4;
+    o.atol_position_m = 1e-5;
+    o.atol_velocity_m_s = 1e-4;
+    o.max_step_s = 0.02;
+    o.max_num_steps = 200000;
+    return o;
+  }();
+  ImplicitEulerOptions implicit_euler;
+};
+
+/// Rest criteria: the cloth is at rest when both hold.
+struct RestTolerances {
+  double rms_speed_m_s = 2e-3;  ///< root-mean-square node speed (mass-weighted), m/s
+  double max_relative_force = 2e-2;  ///< max over nodes of |F_i| / (m_i g): net force vs weight
+};
+
+class Drape {
+ public:
+  /// Builds the problem on `scene` (which must outlive the Drape). Refuses (InvalidInput,
+  /// before any time is spent) a start where a node is inside an obstacle's contact offset,
+  /// naming the node, the obstacle and the gap.
+  Drape(Scene& scene, DrapeOptions options = {});
+  ~Drape();
+
+  /// Integrates to t_s. On failure throws SimulationError (naming the failure and the time);
+  /// x(), v(), time_s() then hold the last accepted state.
+  void advance_to(double t_s);
+
+  double time_s() const;
+  const Eigen::VectorXd& x() const;  ///< 3 #V, m
+  const Eigen::VectorXd& v() const;  ///< 3 #V, m/s
+  IntegratorStats stats() const;
+  const Scene& scene() const { return scene_; }
+  const DrapeOptions& options() const { return options_; }
+  long inadmissible_states() const { return problem_->inadmissible_states(); }
+
+  /// Kinetic energy 1/2 sum m_i |v_i|^2, J.
+  double kinetic_energy_J() const;
+  /// Mass-weighted RMS speed sqrt(2 KE / M), m/s.
+  double rms_speed_m_s() const;
+  /// max over nodes of |F_i(x, v)| / (m_i g): the net force (elastic + gravity + contact +
+  /// friction + damping) relative to the node's weight; 0 at equilibrium.
+  double max_relative_force() const;
+  bool at_rest(const RestTolerances& tol = {}) const;
+
+ private:
+  Scene& scene_;
+  DrapeOptions options_;
+  std::unique_ptr<ClothProblem> problem_;
+  std::unique_ptr<CvodeIntegrator> cvode_;
+  std::unique_ptr<ImplicitEuler> euler_;
+};
+
+}  // namespace fabricdrape

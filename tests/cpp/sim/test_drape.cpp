@@ -1,0 +1,120 @@
+// Integration tests of a drape: a small cloth falls on a sphere through Simbody + CVODE.
+#include "fabricdrape/sim/drape.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "fabricdrape/common/error.hpp"
+
+using namespace fabricdrape;
+
+namespace {
+
+Fabric cotton_rayon() {  // seed Table I
+  FabricModuli m;
+  m.rho = 0.125;
+  m.D1 = 3657;
+  m.D2 = 3627;
+  m.Ds = 36.8;
+  m.nu1 = 0.096;
+  m.nu2 = 0.086;
+  m.H1 = 5.07e-6;
+  m.H2 = 4.41e-6;
+  m.Hs = 1.55e-6;
+  return Fabric(m);
+}
+
+std::shared_ptr<ClothModel> small_cloth(int n, double size) {
+  return std::make_shared<ClothModel>(make_rectangle(size, size, n, n), std::vector<Fabric>{cotton_rayon()});
+}
+
+Eigen::VectorXd flat(const ClothModel& model, double height) {
+  const Eigen::MatrixX3d X = horizontal_sheet(model.mesh().pattern_uv_m(), height);
+  Eigen::VectorXd x(3 * X.rows());
+  for (Eigen::Index i = 0; i < X.rows(); ++i) x.segment<3>(3 * i) = X.row(i).transpose();
+  return x;
+}
+
+Pose at(double x, double y, double z) {
+  Pose p;
+  p.p_WS = Eigen::Vector3d(x, y, z);
+  return p;
+}
+
+}  // namespace
+
+TEST(Drape, ClothComesToRestOnSphereAndSphereCarriesItsWeight) {
+  auto model = small_cloth(13, 0.3);
+  const double R = 0.1;
+  Scene scene(model, flat(*model, R + 0.02));
+  scene.add_fixed_obstacle(Sphere{R}, at(0, 0, 0));
+  Drape drape(scene);
+  double worst_penetration = 0;
+  const ContactBarrier barrier = model->barrier({PosedObstacle(Sphere{R}, at(0, 0, 0))});
+  for (int k = 1; k <= 40; ++k) {
+    drape.advance_to(0.05 * k);
+    worst_penetration = std::max(worst_penetration, barrier.max_penetration_m(drape.x()));
+    EXPECT_TRUE(barrier.admissible(drape.x())) << "t = " << drape.time_s();
+  }
+  EXPECT_EQ(worst_penetration, 0.0);
+  const double weight = model->masses_kg().sum() * kStandardGravity_m_s2;
+  // The 0.3 m cloth on a 0.1 m sphere hangs clear of everything else: at rest the sphere
+  // carries exactly its weight (the reaction is computed from the contact forces alone).
+  SimTK::State s = scene.initial_state();
+  s.setTime(drape.time_s());
+  scene.cloth().set_state(s, drape.x(), drape.v());
+  scene.system().realize(s, SimTK::Stage::Velocity);
+  const SimTK::SpatialVec r = scene.cloth().obstacle_reactions(s)[0];
+  std::printf("rest check: rms speed %.3g m/s, max |F|/(m g) %.3g, reaction (%.4g, %.4g, %.4g) N, weight %.4g N\n",
+              drape.rms_speed_m_s(), drape.max_relative_force(), r[1][0], r[1][1], r[1][2], weight);
+  EXPECT_TRUE(drape.at_rest()) << drape.rms_speed_m_s() << " " << drape.max_relative_force();
+  EXPECT_NEAR(-r[1][1], weight, 0.02 * weight);  // the sphere is pushed down by the weight
+  EXPECT_NEAR(r[1][0], 0.0, 0.02 * weight);
+  const IntegratorStats st = drape.stats();
+  std::printf("stats: %ld steps, %ld rhs, %ld jac, %ld fact, %ld inadmissible\n", st.steps,
+              st.rhs_evals, st.jacobian_evals, st.factorizations, drape.inadmissible_states());
+}
+
+TEST(Drape, IntersectingStartIsRefusedBeforeAnyTimeIsSpent) {
+  auto model = small_cloth(5, 0.3);
+  Scene scene(model, flat(*model, 0.05));
+  scene.add_fixed_obstacle(Sphere{0.1}, at(0, 0, 0));
+  try {
+    Drape drape(scene);
+    FAIL() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("intersects"), std::string::npos) << w;
+    EXPECT_NE(w.find("sphere"), std::string::npos) << w;
+  }
+}
+
+TEST(Drape, MovingFloorLiftsTheCloth) {
+  // A floor rising at 0.2 m/s under a cloth resting 1 cm above it: after 0.5 s the cloth
+  // rides on it, 0.1 m higher, never inside it.
+  auto model = small_cloth(5, 0.2);
+  Scene scene(model, flat(*model, 0.01));
+  scene.add_moving_obstacle(Plane{}, at(0, 0, 0), Eigen::Vector3d(0, 0.2, 0));
+  Drape drape(scene);
+  drape.advance_to(0.5);
+  const Eigen::VectorXd x = drape.x();
+  double ymin = 1e9;
+  for (int i = 0; i < model->num_nodes(); ++i) ymin = std::min(ymin, x(3 * i + 1));
+  EXPECT_GT(ymin, 0.1);           // above the plane at y = 0.1
+  EXPECT_LT(ymin, 0.1 + 2e-3);    // and in contact with it (within dhat + offset)
+}
+
+TEST(Drape, ImplicitEulerBaselineRunsTheSameScene) {
+  auto model = small_cloth(7, 0.2);
+  Scene scene(model, flat(*model, 0.11));
+  scene.add_fixed_obstacle(Sphere{0.1}, at(0, 0, 0));
+  DrapeOptions opt;
+  opt.integrator = IntegratorKind::implicit_euler;
+  opt.implicit_euler.step_s = 2e-3;
+  Drape drape(scene, opt);
+  drape.advance_to(0.2);
+  EXPECT_NEAR(drape.time_s(), 0.2, 1e-9);
+  EXPECT_TRUE(model->admissible(drape.x(), {PosedObstacle(Sphere{0.1}, at(0, 0, 0))}));
+}
