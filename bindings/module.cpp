@@ -13,4 +13,10 @@ PYBIND11_MODULE(_core, m) {
   define_mesh_io(m);
   define_triangle_mesh_tree(m);
   define_diagnostics(m);
+  define_lab_tensile(m);
+  define_lab_shear(m);
+  define_lab_bending(m);
+  define_lab_twisting(m);
+  define_lab_cantilever(m);
+  define_lab_bending_length(m);
 }
