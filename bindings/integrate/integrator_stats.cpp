@@ -13,6 +13,7 @@ void define_integrator_stats(py::module_& m) {
       .def_readonly("steps", &IntegratorStats::steps)
       .def_readonly("rhs_evals", &IntegratorStats::rhs_evals)
       .def_readonly("jacobian_evals", &IntegratorStats::jacobian_evals)
+      .def_readonly("forced_jacobian_updates", &IntegratorStats::forced_jacobian_updates)
       .def_readonly("factorizations", &IntegratorStats::factorizations)
       .def_readonly("ldlt_factorizations", &IntegratorStats::ldlt_factorizations)
       .def_readonly("symbolic_analyses", &IntegratorStats::symbolic_analyses)

@@ -41,6 +41,7 @@
 #include <sundials/sundials_matrix.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <exception>
@@ -95,6 +96,8 @@ struct CvodeIntegrator::Impl {
   // A = M - gamma_setup C - gamma_setup^2 K.
   Eigen::SparseMatrix<double> K, C;
   bool have_jacobians = false;
+  bool force_jacobians = false;          // evaluate K, C at the next setup whatever jok says
+  bool force_jacobians_pending = false;  // the LSetup frequency is raised for that setup
   bool symmetric = false;
   double gamma_setup = 0.0;
   detail::ReducedSystem reduced;
@@ -155,7 +158,8 @@ struct CvodeIntegrator::Impl {
                     N_Vector, N_Vector, N_Vector) {
     auto* s = static_cast<Impl*>(user_data);
     try {
-      if (!jok || !s->have_jacobians) {
+      if (!jok || !s->have_jacobians || s->force_jacobians) {
+        s->force_jacobians = false;
         const Eigen::Index n = s->n;
         const double* yp = N_VGetArrayPointer(yv);
         Eigen::Map<const Eigen::VectorXd> x(yp, n), v(yp + n, n);
@@ -270,6 +274,22 @@ struct CvodeIntegrator::Impl {
     v = Eigen::Map<const Eigen::VectorXd>(yp + n, n);
     ++own.steps;
     problem.on_step_accepted(t, x, v);
+    // A problem whose Jacobian went stale (e.g. contacts made or released since it was
+    // evaluated) gets a fresh one at the next step: CVODE would otherwise keep a far too
+    // stiff (or too soft) Newton matrix for up to 20 steps, and a too stiff one makes the
+    // Newton corrections tiny, so the iteration "converges" to the wrong dynamics.
+    // CVodeSetLSetupFrequency(1) makes the next step call the linear-system setup, where
+    // force_jacobians overrides CVODE's permission to reuse the old Jacobian.
+    if (force_jacobians_pending) {  // the forced setup has happened: back to the default
+      CVodeSetLSetupFrequency(cvode, 0);
+      force_jacobians_pending = false;
+    }
+    if (problem.jacobian_stale()) {
+      force_jacobians = true;
+      force_jacobians_pending = true;
+      ++own.forced_jacobian_updates;
+      CVodeSetLSetupFrequency(cvode, 1);
+    }
   }
 
   /// After a failed CVode call: rethrow the callback's exception, else a SimulationError.
@@ -425,6 +445,24 @@ double CvodeIntegrator::t() const { return impl_->t; }
 const Eigen::VectorXd& CvodeIntegrator::x() const { return impl_->x; }
 const Eigen::VectorXd& CvodeIntegrator::v() const { return impl_->v; }
 const CvodeOptions& CvodeIntegrator::options() const { return impl_->options; }
+
+std::vector<Eigen::Index> CvodeIntegrator::step_limiting_components(int count) const {
+  const Impl& s = *impl_;
+  N_Vector ele = N_VClone(s.y), ewt = N_VClone(s.y);
+  std::vector<Eigen::Index> out;
+  if (CVodeGetEstLocalErrors(s.cvode, ele) == CV_SUCCESS && CVodeGetErrWeights(s.cvode, ewt) == CV_SUCCESS) {
+    const double* e = N_VGetArrayPointer(ele);
+    const double* w = N_VGetArrayPointer(ewt);
+    std::vector<std::pair<double, Eigen::Index>> r;
+    for (Eigen::Index i = 0; i < 2 * s.n; ++i) r.emplace_back(std::fabs(e[i] * w[i]), i);
+    const int k = std::min<int>(count, static_cast<int>(r.size()));
+    std::partial_sort(r.begin(), r.begin() + k, r.end(), std::greater<>());
+    for (int i = 0; i < k; ++i) out.push_back(r[i].second);
+  }
+  N_VDestroy(ele);
+  N_VDestroy(ewt);
+  return out;
+}
 
 IntegratorStats CvodeIntegrator::stats() const {
   const Impl& s = *impl_;

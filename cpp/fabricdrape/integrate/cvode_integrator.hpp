@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <vector>
 
 #include "fabricdrape/integrate/export.hpp"
 #include "fabricdrape/integrate/integrator_stats.hpp"
@@ -74,6 +75,9 @@ class FABRICDRAPE_CVODE_API CvodeIntegrator {
   const Eigen::VectorXd& x() const;  ///< positions of the last accepted state, n, m
   const Eigen::VectorXd& v() const;  ///< velocities of the last accepted state, n, m/s
   IntegratorStats stats() const;   ///< counters and timings since construction/reinit
+  /// Indices into y = [x; v] (2n) of the `count` components with the largest weighted local
+  /// error estimate of the last step (what limits the step size), largest first.
+  std::vector<Eigen::Index> step_limiting_components(int count) const;
   const CvodeOptions& options() const;
 
  private:

@@ -25,7 +25,7 @@ struct ImplicitEuler::Impl {
   double t = 0.0;
   Eigen::VectorXd x, v;
   // Work buffers, sized once.
-  Eigen::VectorXd v_new, x_new, F, g, dv;
+  Eigen::VectorXd v_new, x_new, F, g, dv, v_try, F_try;
   Eigen::SparseMatrix<double> K, C;
   detail::ReducedSystem reduced;
   IntegratorStats stats;
@@ -37,6 +37,7 @@ struct ImplicitEuler::Impl {
     F.resize(n);
     g.resize(n);
     dv.resize(n);
+    F_try.resize(n);
   }
 
   [[noreturn]] void fail(double h, const std::string& why) const {
@@ -46,24 +47,33 @@ struct ImplicitEuler::Impl {
                           format_number(t) + " s.");
   }
 
+  // Forces at the velocity guess vv (x = x_old + h vv); false if inadmissible/non-finite.
+  bool eval_forces(double t1, double h, const Eigen::VectorXd& vv, Eigen::VectorXd& out) {
+    x_new = x + h * vv;
+    const auto t0 = Clock::now();
+    const ForceStatus status = problem.forces(t1, x_new, vv, out);
+    stats.forces_time_s += seconds_since(t0);
+    ++stats.rhs_evals;
+    return status == ForceStatus::ok && out.allFinite();
+  }
+
   void take_step(double h) {
     const double t1 = t + h;
-    v_new = v;  // initial guess: the old velocity
+    // Initial guess: the old velocity; if that already leaves the admissible set (a node
+    // would enter an obstacle), v = 0, whose position x_old was accepted.
+    v_new = v;
+    if (!eval_forces(t1, h, v_new, F)) {
+      v_new.setZero();
+      if (!eval_forces(t1, h, v_new, F)) {
+        ++stats.nonlinear_convergence_failures;
+        fail(h, "the problem reported an inadmissible state at the last accepted positions");
+      }
+    }
     for (int it = 1; it <= options.max_newton_iterations; ++it) {
       ++stats.nonlinear_iterations;
-      x_new = x + h * v_new;
-      auto t0 = Clock::now();
-      ForceStatus status = problem.forces(t1, x_new, v_new, F);
-      stats.forces_time_s += seconds_since(t0);
-      ++stats.rhs_evals;
-      if (status != ForceStatus::ok || !F.allFinite()) {
-        ++stats.nonlinear_convergence_failures;
-        fail(h, status != ForceStatus::ok ? "the problem reported an inadmissible state"
-                                          : "non-finite forces");
-      }
       g = masses.cwiseProduct(v_new - v) - h * F;
-      t0 = Clock::now();
-      status = problem.force_jacobians(t1, x_new, v_new, K, C);
+      auto t0 = Clock::now();
+      ForceStatus status = problem.force_jacobians(t1, x + h * v_new, v_new, K, C);
       stats.jacobians_time_s += seconds_since(t0);
       ++stats.jacobian_evals;
       if (status != ForceStatus::ok || !detail::all_finite(K) || !detail::all_finite(C)) {
@@ -85,8 +95,22 @@ struct ImplicitEuler::Impl {
         ++stats.nonlinear_convergence_failures;
         fail(h, "the Newton update is not finite");
       }
-      v_new += dv;
-      if (dv.lpNorm<Eigen::Infinity>() <= options.newton_tolerance_m_s) {
+      // Backtrack (halve) the update until the state is admissible, as barrier methods do
+      // (Li et al. 2020, IPC, sec. 4): a barrier's Newton step may overshoot into an obstacle.
+      double alpha = 1.0;
+      bool ok = false;
+      for (int k = 0; k < 30 && !ok; ++k, alpha *= 0.5) {
+        v_try = v_new + alpha * dv;
+        ok = eval_forces(t1, h, v_try, F_try);
+      }
+      if (!ok) {
+        ++stats.nonlinear_convergence_failures;
+        fail(h, "every Newton update (halved 30 times) leads to an inadmissible state");
+      }
+      alpha *= 2.0;  // the alpha that was accepted
+      v_new.swap(v_try);
+      F.swap(F_try);
+      if (alpha == 1.0 && dv.lpNorm<Eigen::Infinity>() <= options.newton_tolerance_m_s) {
         x = x + h * v_new;
         v = v_new;
         t = t1;

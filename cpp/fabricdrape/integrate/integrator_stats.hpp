@@ -9,6 +9,7 @@ struct IntegratorStats {
   long steps = 0;                           ///< accepted time steps
   long rhs_evals = 0;                       ///< calls of SecondOrderProblem::forces
   long jacobian_evals = 0;                  ///< calls of SecondOrderProblem::force_jacobians
+  long forced_jacobian_updates = 0;         ///< Jacobians renewed because the problem said stale
   long factorizations = 0;                  ///< numeric factorisations of M - g C - g^2 K
   long ldlt_factorizations = 0;             ///< of which symmetric LDL^T (the rest: LU)
   long symbolic_analyses = 0;               ///< symbolic analyses (pattern changed or first)

@@ -66,6 +66,12 @@ class SecondOrderProblem {
   /// e.g. to update contact anchors or a progress display. Never called for trial states.
   virtual void on_step_accepted(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
                                 const Eigen::Ref<const Eigen::VectorXd>& v_m_s) {}
+
+  /// Asked after each accepted step (after on_step_accepted): true if the last evaluated
+  /// K and C no longer describe the problem (say, contacts were made or released since), so
+  /// the integrator must evaluate them again before the next Newton iteration rather than
+  /// reuse them as CVODE's heuristics would. Default: never.
+  virtual bool jacobian_stale() const { return false; }
 };
 
 }  // namespace fabricdrape

@@ -40,7 +40,12 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
     const double impact = vi * vi / (2.0 * ipc_barrier(0.1 * dhat, dhat));
     contact_.kappa_1_s2 = std::max(rest, impact);
   }
-  friction_ = options_.friction ? *options_.friction : friction_parameters_for(fabrics_.front());
+  if (options_.friction) {
+    friction_ = *options_.friction;
+  } else {
+    friction_ = friction_parameters_for(fabrics_.front());
+    friction_.eps_v_m_s = options_.friction_eps_v_m_s;
+  }
   membrane_ = std::make_unique<MembraneEnergy>(mesh_, CG);
   bending_ = std::make_unique<BendingEnergy>(mesh_, CB);
   gravity_ = std::make_unique<GravityEnergy>(masses_, options_.gravity_m_s2);

@@ -50,8 +50,16 @@ struct ClothModelOptions {
   /// Contact barrier parameters; thickness_m defaults to half the first panel's fabric
   /// thickness (contact_parameters_for).
   std::optional<ContactParameters> contact;
-  /// Friction; mu defaults to the first panel's fabric friction (friction_parameters_for).
+  /// Friction; mu defaults to the first panel's fabric friction (friction_parameters_for)
+  /// and eps_v to friction_eps_v_m_s.
   std::optional<FrictionParameters> friction;
+  /// Mollifier speed of friction in drapes, m/s. Below it friction acts as a viscous drag
+  /// (F = -mu N (2 - |u|/eps)|u|/eps), so a node loaded tangentially by a fraction r of
+  /// mu N creeps at eps (1 - sqrt(1 - r)), e.g. 0.3 eps at r = 1/2. 1 cm/s: creep of a few
+  /// mm/s at most, invisible in a drape, while 1 mm/s made the stick-slip transitions of
+  /// every settling contact node limit CVODE's step to ~1e-4 s (measured on a 13 x 13 cloth
+  /// on a sphere: 2.8x fewer steps to rest with 1 cm/s).
+  double friction_eps_v_m_s = 1e-2;
   /// The speed (m/s) at which cloth is expected to hit obstacles. Unless `contact` sets
   /// kappa, the barrier stiffness is the larger of the rest-gap value and the one that
   /// absorbs an impact at this speed within 0.1 dhat: kappa = v^2 / (2 b(0.1 dhat)), b the

@@ -43,11 +43,19 @@ ForceStatus ClothProblem::force_jacobians(double t, const Eigen::Ref<const Eigen
     return ForceStatus::inadmissible;
   }
   scene_.cloth().calc_jacobians(work_, K_, C_);
+  jacobian_contacts_ = contact_set(work_);
   const Eigen::Index n = num_dofs();
   K.resize(n, n);
   C.resize(n, n);
   K.setFromTriplets(K_.begin(), K_.end());
   C.setFromTriplets(C_.begin(), C_.end());
+  // Friction and the damping's position dependence make K and C slightly non-symmetric.
+  // The Newton matrix only has to approximate the true one (the residual is exact), and the
+  // symmetric part keeps the reduced system for a symmetric LDL^T, measured several times
+  // cheaper than sparse LU, so the Jacobians are symmetrised.
+  const Eigen::SparseMatrix<double> Kt = K.transpose(), Ct = C.transpose();
+  K = 0.5 * (K + Kt);
+  C = 0.5 * (C + Ct);
   return ForceStatus::ok;
 }
 
@@ -56,6 +64,20 @@ void ClothProblem::on_step_accepted(double t, const Eigen::Ref<const Eigen::Vect
   // Stored, not realized: realizing every accepted state would cost a force evaluation.
   accepted_.setTime(t);
   scene_.cloth().set_state(accepted_, x, v);
+  if (scene_.num_obstacles() == 0) return;
+  load(work_, t, x, v);
+  stale_ = contact_set(work_) != jacobian_contacts_;
+}
+
+std::vector<char> ClothProblem::contact_set(const SimTK::State& s) const {
+  const ClothSubsystem& cloth = scene_.cloth();
+  const int nodes = cloth.model().num_nodes();
+  const std::vector<PosedObstacle> obst = cloth.posed_obstacles(s);
+  std::vector<char> set(static_cast<size_t>(nodes) * obst.size(), 0);
+  std::vector<NodeContact> cs;
+  cloth.model().barrier(obst).contacts(cloth.positions(s), cs);
+  for (const NodeContact& c : cs) set[static_cast<size_t>(c.node) * obst.size() + c.obstacle] = 1;
+  return set;
 }
 
 }  // namespace fabricdrape

@@ -24,10 +24,14 @@ class ClothProblem : public SecondOrderProblem {
                               const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                               Eigen::SparseMatrix<double>& K_N_m,
                               Eigen::SparseMatrix<double>& C_N_s_m) override;
-  /// Friction makes K and C non-symmetric only where nodes touch an obstacle.
-  bool jacobians_symmetric() const override { return scene_.num_obstacles() == 0; }
+  /// K and C are returned symmetrised (see force_jacobians).
+  bool jacobians_symmetric() const override { return true; }
   void on_step_accepted(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
                         const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
+
+  /// True when the set of (node, obstacle) pairs inside the barrier's support differs
+  /// between the last accepted state and the state of the last Jacobian evaluation.
+  bool jacobian_stale() const override { return stale_; }
 
   /// The State at the last accepted step (or the initial one); realize it as needed.
   const SimTK::State& accepted_state() const { return accepted_; }
@@ -43,8 +47,13 @@ class ClothProblem : public SecondOrderProblem {
   SimTK::State work_;
   SimTK::State accepted_;
   Eigen::VectorXd masses3_;
+  // (node, obstacle) pairs in the barrier's support, one flag per pair.
+  std::vector<char> contact_set(const SimTK::State& s) const;
+
   Triplets K_, C_;
   long inadmissible_ = 0;
+  std::vector<char> jacobian_contacts_;
+  bool stale_ = false;
 };
 
 }  // namespace fabricdrape

@@ -87,3 +87,11 @@ bool Drape::at_rest(const RestTolerances& tol) const {
 }
 
 }  // namespace fabricdrape
+
+namespace fabricdrape {
+
+std::vector<Eigen::Index> Drape::step_limiting_components(int count) const {
+  return cvode_ ? cvode_->step_limiting_components(count) : std::vector<Eigen::Index>{};
+}
+
+}  // namespace fabricdrape

@@ -67,6 +67,9 @@ class Drape {
   /// friction + damping) relative to the node's weight; 0 at equilibrium.
   double max_relative_force() const;
   bool at_rest(const RestTolerances& tol = {}) const;
+  /// CVODE only (empty otherwise): indices into [x; v] (6 #V) of the components whose local
+  /// error limited the last step, largest first; for diagnosing slow runs.
+  std::vector<Eigen::Index> step_limiting_components(int count) const;
 
  private:
   Scene& scene_;

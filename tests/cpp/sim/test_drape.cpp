@@ -53,11 +53,14 @@ TEST(Drape, ClothComesToRestOnSphereAndSphereCarriesItsWeight) {
   Drape drape(scene);
   double worst_penetration = 0;
   const ContactBarrier barrier = model->barrier({PosedObstacle(Sphere{R}, at(0, 0, 0))});
-  for (int k = 1; k <= 40; ++k) {
+  // Drape to rest: the hanging flaps sway with little damping (alpha = 0.5 1/s), so allow
+  // up to 8 s of simulated time.
+  for (int k = 1; k <= 160 && !(drape.time_s() >= 1.0 && drape.at_rest()); ++k) {
     drape.advance_to(0.05 * k);
     worst_penetration = std::max(worst_penetration, barrier.max_penetration_m(drape.x()));
     EXPECT_TRUE(barrier.admissible(drape.x())) << "t = " << drape.time_s();
   }
+  std::printf("at rest after %.2f s simulated\n", drape.time_s());
   EXPECT_EQ(worst_penetration, 0.0);
   const double weight = model->masses_kg().sum() * kStandardGravity_m_s2;
   // The 0.3 m cloth on a 0.1 m sphere hangs clear of everything else: at rest the sphere
