@@ -12,5 +12,6 @@ def test_simbody_pendulum_realized_to_acceleration():
 
 
 def test_doctor_all_ok():
+    assert [c.name for c in doctor.run_all()] == ["simbody", "cvode", "cgal", "assimp"]
     checks = doctor.run_all()
     assert all(c.ok for c in checks), [c for c in checks if not c.ok]

@@ -95,3 +95,32 @@ std::vector<Eigen::Index> Drape::step_limiting_components(int count) const {
 }
 
 }  // namespace fabricdrape
+
+namespace fabricdrape {
+
+namespace {
+SimTK::State realized_copy(const Scene& scene, const SimTK::State& accepted) {
+  SimTK::State s = accepted;
+  scene.system().prescribe(s);
+  scene.system().realize(s, SimTK::Stage::Velocity);
+  return s;
+}
+}  // namespace
+
+std::vector<PosedObstacle> Drape::obstacles() const {
+  return scene_.cloth().posed_obstacles(realized_copy(scene_, problem_->accepted_state()));
+}
+
+Eigen::MatrixXd Drape::obstacle_reactions_N() const {
+  const SimTK::State s = realized_copy(scene_, problem_->accepted_state());
+  const std::vector<SimTK::SpatialVec> r = scene_.cloth().obstacle_reactions(s);
+  Eigen::MatrixXd out(r.size(), 6);
+  for (size_t k = 0; k < r.size(); ++k)
+    for (int i = 0; i < 3; ++i) {
+      out(k, i) = r[k][1][i];
+      out(k, 3 + i) = r[k][0][i];
+    }
+  return out;
+}
+
+}  // namespace fabricdrape

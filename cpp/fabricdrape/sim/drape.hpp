@@ -67,6 +67,11 @@ class Drape {
   /// friction + damping) relative to the node's weight; 0 at equilibrium.
   double max_relative_force() const;
   bool at_rest(const RestTolerances& tol = {}) const;
+  /// The obstacles posed at the current time, with their velocities.
+  std::vector<PosedObstacle> obstacles() const;
+  /// Force (N) and moment about each body origin (N*m) the cloth exerts on each obstacle
+  /// now, world frame: #obstacles x 6 [fx fy fz mx my mz].
+  Eigen::MatrixXd obstacle_reactions_N() const;
   /// CVODE only (empty otherwise): indices into [x; v] (6 #V) of the components whose local
   /// error limited the last step, largest first; for diagnosing slow runs.
   std::vector<Eigen::Index> step_limiting_components(int count) const;

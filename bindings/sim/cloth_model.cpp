@@ -1,0 +1,73 @@
+// Bindings of cpp/fabricdrape/sim/cloth_model.hpp.
+#include "fabricdrape/sim/cloth_model.hpp"
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "defines.hpp"
+
+namespace py = pybind11;
+using namespace fabricdrape;
+
+void define_cloth_model(py::module_& m) {
+  py::class_<DampingParameters>(m, "DampingParameters")
+      .def(py::init<>())
+      .def_readwrite("alpha_1_s", &DampingParameters::alpha_1_s, "mass damping, 1/s")
+      .def_readwrite("membrane_beta_s", &DampingParameters::membrane_beta_s,
+                     "membrane strain-rate damping, s");
+  py::class_<ContactParameters>(m, "ContactParameters")
+      .def(py::init<>())
+      .def_readwrite("dhat_m", &ContactParameters::dhat_m, "barrier support, m")
+      .def_readwrite("thickness_m", &ContactParameters::thickness_m, "contact offset, m")
+      .def_readwrite("kappa_1_s2", &ContactParameters::kappa_1_s2, "stiffness, 1/s^2, or None");
+  py::class_<FrictionParameters>(m, "FrictionParameters")
+      .def(py::init<>())
+      .def_readwrite("mu", &FrictionParameters::mu)
+      .def_readwrite("eps_v_m_s", &FrictionParameters::eps_v_m_s);
+  py::class_<ClothModelOptions>(m, "ClothModelOptions")
+      .def(py::init<>())
+      .def_readwrite("gravity_m_s2", &ClothModelOptions::gravity_m_s2)
+      .def_readwrite("damping", &ClothModelOptions::damping)
+      .def_readwrite("contact", &ClothModelOptions::contact)
+      .def_readwrite("friction", &ClothModelOptions::friction)
+      .def_readwrite("friction_eps_v_m_s", &ClothModelOptions::friction_eps_v_m_s)
+      .def_readwrite("contact_impact_speed_m_s", &ClothModelOptions::contact_impact_speed_m_s)
+      .def_readwrite("contact_damping_1_s", &ClothModelOptions::contact_damping_1_s)
+      .def_readwrite("project_psd", &ClothModelOptions::project_psd);
+  py::class_<ClothEnergies>(m, "ClothEnergies")
+      .def_readonly("membrane_J", &ClothEnergies::membrane_J)
+      .def_readonly("bending_J", &ClothEnergies::bending_J)
+      .def_readonly("gravity_J", &ClothEnergies::gravity_J)
+      .def_readonly("contact_J", &ClothEnergies::contact_J);
+  py::class_<MembraneStrains>(m, "MembraneStrains")
+      .def_readonly("green", &MembraneStrains::green, "#F x 3 [E11, E22, gamma12]")
+      .def_readonly("max_principal", &MembraneStrains::max_principal, "#F")
+      .def_readonly("max_strain", &MembraneStrains::max_strain)
+      .def_readonly("mean_strain", &MembraneStrains::mean_strain);
+  py::class_<ClothModel, std::shared_ptr<ClothModel>>(m, "ClothModel",
+                                                      "Immutable cloth: mesh, fabrics, forces.")
+      .def(py::init<ClothMesh, std::vector<Fabric>, ClothModelOptions>(), py::arg("mesh"),
+           py::arg("fabric_per_panel"), py::arg("options") = ClothModelOptions())
+      .def_property_readonly("mesh", &ClothModel::mesh)
+      .def_property_readonly("num_nodes", &ClothModel::num_nodes)
+      .def_property_readonly("masses_kg", &ClothModel::masses_kg, "#V, kg")
+      .def_property_readonly("contact_parameters", &ClothModel::contact_parameters)
+      .def_property_readonly("friction_parameters", &ClothModel::friction_parameters)
+      .def("admissible", &ClothModel::admissible, py::arg("x_m"), py::arg("obstacles"))
+      .def("energies", &ClothModel::energies, py::arg("x_m"), py::arg("obstacles"))
+      .def("strains", [](const ClothModel& c, const Eigen::VectorXd& x) {
+        return c.membrane().strains(x);
+      }, py::arg("x_m"), "Green strains per triangle at x (3 #V, m).")
+      .def("curvatures", [](const ClothModel& c, const Eigen::VectorXd& x) {
+        return c.bending().curvatures(x);
+      }, py::arg("x_m"), "#F x 3 [k11, k22, 2 k12], 1/m.")
+      .def("max_penetration_m", [](const ClothModel& c, const Eigen::VectorXd& x,
+                                   const std::vector<PosedObstacle>& obst) {
+        return c.barrier(obst).max_penetration_m(x);
+      }, py::arg("x_m"), py::arg("obstacles"), "deepest node below an obstacle surface, m")
+      .def("normal_force_N", [](const ClothModel& c, const Eigen::VectorXd& x,
+                                const std::vector<PosedObstacle>& obst) {
+        return c.barrier(obst).normal_force_N(x);
+      }, py::arg("x_m"), py::arg("obstacles"), "#V contact normal force per node, N");
+}

@@ -1,0 +1,68 @@
+// Bindings of cpp/fabricdrape/sim/scene.hpp and drape.hpp.
+#include "fabricdrape/sim/drape.hpp"
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "defines.hpp"
+
+namespace py = pybind11;
+using namespace fabricdrape;
+
+void define_drape(py::module_& m) {
+  py::class_<Scene>(m, "Scene", "Simbody system: obstacle bodies + the cloth subsystem.")
+      .def(py::init<std::shared_ptr<const ClothModel>, const Eigen::VectorXd&,
+                    const Eigen::VectorXd&>(),
+           py::arg("model"), py::arg("x0_m"), py::arg("v0_m_s") = Eigen::VectorXd(),
+           py::keep_alive<1, 2>())
+      .def("add_fixed_obstacle", &Scene::add_fixed_obstacle, py::arg("shape"), py::arg("X_WS"))
+      .def("add_moving_obstacle", &Scene::add_moving_obstacle, py::arg("shape"), py::arg("X_WS"),
+           py::arg("velocity_m_s"))
+      .def_property_readonly("num_obstacles", &Scene::num_obstacles);
+
+  py::enum_<IntegratorKind>(m, "IntegratorKind")
+      .value("cvode", IntegratorKind::cvode)
+      .value("implicit_euler", IntegratorKind::implicit_euler);
+  py::class_<CvodeOptions>(m, "CvodeOptions")
+      .def(py::init<>())
+      .def_readwrite("rtol", &CvodeOptions::rtol)
+      .def_readwrite("atol_position_m", &CvodeOptions::atol_position_m)
+      .def_readwrite("atol_velocity_m_s", &CvodeOptions::atol_velocity_m_s)
+      .def_readwrite("max_step_s", &CvodeOptions::max_step_s)
+      .def_readwrite("initial_step_s", &CvodeOptions::initial_step_s)
+      .def_readwrite("max_num_steps", &CvodeOptions::max_num_steps)
+      .def_readwrite("max_order", &CvodeOptions::max_order);
+  py::class_<ImplicitEulerOptions>(m, "ImplicitEulerOptions")
+      .def(py::init<>())
+      .def_readwrite("step_s", &ImplicitEulerOptions::step_s)
+      .def_readwrite("newton_tolerance_m_s", &ImplicitEulerOptions::newton_tolerance_m_s)
+      .def_readwrite("max_newton_iterations", &ImplicitEulerOptions::max_newton_iterations);
+  py::class_<DrapeOptions>(m, "DrapeOptions")
+      .def(py::init<>())
+      .def_readwrite("integrator", &DrapeOptions::integrator)
+      .def_readwrite("cvode", &DrapeOptions::cvode)
+      .def_readwrite("implicit_euler", &DrapeOptions::implicit_euler);
+  py::class_<RestTolerances>(m, "RestTolerances")
+      .def(py::init<>())
+      .def_readwrite("rms_speed_m_s", &RestTolerances::rms_speed_m_s)
+      .def_readwrite("max_relative_force", &RestTolerances::max_relative_force);
+  py::class_<Drape>(m, "Drape", "Time integration of a Scene.")
+      .def(py::init<Scene&, DrapeOptions>(), py::arg("scene"), py::arg("options") = DrapeOptions(),
+           py::keep_alive<1, 2>())
+      .def("advance_to", &Drape::advance_to, py::arg("t_s"),
+           py::call_guard<py::gil_scoped_release>())
+      .def_property_readonly("time_s", &Drape::time_s)
+      .def_property_readonly("x", &Drape::x, "3 #V positions, m")
+      .def_property_readonly("v", &Drape::v, "3 #V velocities, m/s")
+      .def("stats", &Drape::stats)
+      .def_property_readonly("inadmissible_states", &Drape::inadmissible_states)
+      .def("kinetic_energy_J", &Drape::kinetic_energy_J)
+      .def("rms_speed_m_s", &Drape::rms_speed_m_s)
+      .def("max_relative_force", &Drape::max_relative_force)
+      .def("at_rest", &Drape::at_rest, py::arg("tolerances") = RestTolerances())
+      .def("obstacles", &Drape::obstacles, "obstacles posed at the current time")
+      .def("obstacle_reactions_N", &Drape::obstacle_reactions_N,
+           "#obstacles x 6: [force N, moment N*m about the body origin] the cloth exerts")
+      .def("step_limiting_components", &Drape::step_limiting_components, py::arg("count"));
+}
