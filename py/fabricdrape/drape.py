@@ -1,0 +1,257 @@
+"""Running a drape scene and writing its results.
+
+``DrapeScene`` describes a scene (fabric, cloth mesh and start, obstacles, engine options);
+``run`` integrates it (to a time limit, or to rest) and writes into an output folder:
+
+- ``final.obj``, ``final.ply``: the cloth at the end (metres, +Y up);
+- ``final.png``: a lit, smooth-shaded headless render (fabricdrape.render);
+- ``anim.gif`` with ``frames > 0``: the fall;
+- ``config.json``: the resolved configuration (every default made explicit);
+- ``metrics.json``: timings, integrator counters and measures of the drape.
+
+A run that fails (the integrator gives up, a NaN) writes ``last_good.obj`` / ``.ply`` and a
+``metrics.json`` whose ``status`` is ``"failed"`` with the error, no ``final.*``, and raises
+``SimulationError``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import resource
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import _core
+from .errors import InvalidInputError, SimulationError
+from .fabric import Fabric
+from .metrics import drape_area_ratio, folds
+from .obstacles import Obstacle
+from .progress import SimTimeBar
+
+
+@dataclass
+class EngineOptions:
+    """Integrator and model options (SI). Defaults are documented in docs/engine.md."""
+    integrator: str = "cvode"          #: "cvode" or "implicit_euler"
+    rtol: float = 1e-3                 #: CVODE relative tolerance
+    atol_position_m: float = 1e-4      #: CVODE absolute tolerance on positions, m
+    atol_velocity_m_s: float = 1e-2    #: CVODE absolute tolerance on velocities, m/s
+    max_step_s: float = 0.02           #: CVODE largest step, s
+    euler_step_s: float = 1e-3         #: implicit Euler fixed step, s
+    friction: float | None = None      #: Coulomb coefficient (default: fabric's, else 0.3)
+    thickness_m: float | None = None   #: cloth thickness, m (default: the fabric's); half is the contact offset (else 0.5 mm)
+    alpha_1_s: float = 0.5             #: mass-proportional (air) damping, 1/s
+    membrane_beta_s: float = 1e-4      #: membrane strain-rate damping, s
+    rest_speed_m_s: float = 2e-3       #: at rest: RMS node speed below this, m/s
+    rest_force: float = 2e-2           #: at rest: max |F_i| / (m_i g) below this
+
+
+@dataclass
+class DrapeScene:
+    name: str
+    fabric: Fabric
+    mesh: "_core.ClothMesh"
+    x0_m: np.ndarray                   #: #V x 3 start positions, m
+    obstacles: list[Obstacle]
+    axis_xz: tuple[float, float] = (0.0, 0.0)  #: vertical axis for the fold count
+    extra_config: dict = field(default_factory=dict)
+
+
+@dataclass
+class DrapeResult:
+    V: np.ndarray
+    F: np.ndarray
+    metrics: dict
+    out_dir: Path | None
+
+
+def _model(scene: DrapeScene, opt: EngineOptions) -> "_core.ClothModel":
+    o = _core.ClothModelOptions()
+    d = _core.DampingParameters()
+    d.alpha_1_s = opt.alpha_1_s
+    d.membrane_beta_s = opt.membrane_beta_s
+    o.damping = d
+    fabric = scene.fabric
+    if opt.friction is not None or opt.thickness_m is not None:
+        fabric = fabric.replace(**({"friction": opt.friction} if opt.friction is not None else {}),
+                                **({"thickness_m": opt.thickness_m}
+                                   if opt.thickness_m is not None else {}))
+    return _core.ClothModel(scene.mesh, [fabric.native], o)
+
+
+def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
+    d = _core.DrapeOptions()
+    if opt.integrator == "cvode":
+        d.integrator = _core.IntegratorKind.cvode
+    elif opt.integrator == "implicit_euler":
+        d.integrator = _core.IntegratorKind.implicit_euler
+    else:
+        raise InvalidInputError(f"integrator = {opt.integrator!r}: must be 'cvode' or 'implicit_euler'")
+    c = d.cvode
+    c.rtol, c.atol_position_m, c.atol_velocity_m_s = opt.rtol, opt.atol_position_m, opt.atol_velocity_m_s
+    c.max_step_s = opt.max_step_s
+    d.cvode = c
+    e = d.implicit_euler
+    e.step_s = opt.euler_step_s
+    d.implicit_euler = e
+    return d
+
+
+def write_mesh_pair(out: Path, stem: str, V: np.ndarray, F: np.ndarray) -> None:
+    _core.write_mesh(str(out / f"{stem}.obj"), V, F)
+    _core.write_mesh(str(out / f"{stem}.ply"), V, F)
+
+
+class Run:
+    """A drape in progress: build with a scene, then ``advance_to`` / ``to_rest``."""
+
+    def __init__(self, scene: DrapeScene, options: EngineOptions | None = None):
+        self.scene = scene
+        self.options = options or EngineOptions()
+        self.model = _model(scene, self.options)
+        x0 = np.asarray(scene.x0_m, float)
+        if x0.shape != (self.model.num_nodes, 3) or not np.all(np.isfinite(x0)):
+            raise InvalidInputError(f"scene {scene.name}: x0_m must be finite, shape "
+                                    f"({self.model.num_nodes}, 3), got {x0.shape}")
+        self.sim = _core.Scene(self.model, x0.reshape(-1))
+        for ob in scene.obstacles:
+            if any(ob.velocity_m_s):
+                self.sim.add_moving_obstacle(ob.shape, ob.pose, np.asarray(ob.velocity_m_s))
+            else:
+                self.sim.add_fixed_obstacle(ob.shape, ob.pose)
+        self.drape = _core.Drape(self.sim, _drape_options(self.options))
+        self.F = np.asarray(scene.mesh.triangles)
+        self.wall_s = 0.0
+
+    @property
+    def V(self) -> np.ndarray:
+        return np.asarray(self.drape.x).reshape(-1, 3)
+
+    def advance_to(self, t_s: float) -> None:
+        t0 = time.perf_counter()
+        try:
+            self.drape.advance_to(t_s)
+        finally:
+            self.wall_s += time.perf_counter() - t0
+
+    def at_rest(self) -> bool:
+        tol = _core.RestTolerances()
+        tol.rms_speed_m_s = self.options.rest_speed_m_s
+        tol.max_relative_force = self.options.rest_force
+        return self.drape.at_rest(tol)
+
+    def metrics(self) -> dict:
+        V, x = self.V, np.asarray(self.drape.x)
+        st = self.drape.stats()
+        obst = self.drape.obstacles()
+        strains = self.model.strains(x)
+        flat = float(np.sum(self.scene.mesh.rest_area_m2))
+        return {
+            "status": "ok",
+            "sim_time_s": self.drape.time_s,
+            "wall_time_s": self.wall_s,
+            "steps": st.steps,
+            "rhs_evals": st.rhs_evals,
+            "jacobian_evals": st.jacobian_evals,
+            "factorizations": st.factorizations,
+            "forced_jacobian_updates": st.forced_jacobian_updates,
+            "nonlinear_convergence_failures": st.nonlinear_convergence_failures,
+            "error_test_failures": st.error_test_failures,
+            "inadmissible_trial_states": self.drape.inadmissible_states,
+            "time_in_forces_s": st.forces_time_s,
+            "time_in_jacobians_s": st.jacobians_time_s,
+            "time_in_factorization_s": st.factorization_time_s,
+            "time_in_solves_s": st.solve_time_s,
+            "nodes": int(self.model.num_nodes),
+            "triangles": int(len(self.F)),
+            "max_penetration_m": float(self.model.max_penetration_m(x, obst)) if obst else 0.0,
+            "max_strain": float(strains.max_strain),
+            "mean_strain": float(strains.mean_strain),
+            "kinetic_energy_J": self.drape.kinetic_energy_J(),
+            "rms_speed_m_s": self.drape.rms_speed_m_s(),
+            "max_relative_force": self.drape.max_relative_force(),
+            "at_rest": bool(self.at_rest()),
+            "folds": int(folds(V, self.F, self.scene.axis_xz)),
+            "drape_area_ratio": float(drape_area_ratio(V, self.F, flat)),
+            "peak_memory_MB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        }
+
+
+def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s: float = 20.0,
+        frames: int = 0, out_dir: str | Path | None = None,
+        options: EngineOptions | None = None, progress: bool = True,
+        render: bool = True) -> DrapeResult:
+    """Drapes ``scene`` for ``time_s`` (or, with ``to_rest``, until at rest after at least
+    ``time_s``, at most ``rest_limit_s``) and writes the outputs into ``out_dir``."""
+    for name, value in (("time_s", time_s), ("rest_limit_s", rest_limit_s)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise InvalidInputError(f"{name} = {value!r}: must be a finite number > 0 (s)")
+    if not (isinstance(frames, int) and frames >= 0):
+        raise InvalidInputError(f"frames = {frames!r}: must be an integer >= 0")
+    options = options or EngineOptions()
+    r = Run(scene, options)
+    out = Path(out_dir) if out_dir is not None else None
+    if out:
+        out.mkdir(parents=True, exist_ok=True)
+        for stale in ("final.obj", "final.ply", "final.png", "anim.gif", "last_good.obj",
+                      "last_good.ply", "metrics.json"):
+            (out / stale).unlink(missing_ok=True)
+        config = {"scene": scene.name, "fabric": scene.fabric.summary(),
+                  "cloth": {"nodes": int(r.model.num_nodes), "triangles": int(len(r.F))},
+                  "obstacles": [o.config() for o in scene.obstacles],
+                  "time_s": time_s, "to_rest": to_rest, "rest_limit_s": rest_limit_s,
+                  "frames": frames, "engine": asdict(options),
+                  "contact": {"dhat_m": r.model.contact_parameters.dhat_m,
+                              "thickness_m": r.model.contact_parameters.thickness_m,
+                              "kappa_1_s2": r.model.contact_parameters.kappa_1_s2,
+                              "friction_mu": r.model.friction_parameters.mu,
+                              "friction_eps_v_m_s": r.model.friction_parameters.eps_v_m_s}}
+        config |= scene.extra_config
+        (out / "config.json").write_text(json.dumps(config, indent=2, default=float))
+    limit = rest_limit_s if to_rest else time_s
+    chunk = min(0.02, time_s / max(frames, 1)) if frames else 0.02
+    frame_times = [time_s * (k + 1) / frames for k in range(frames)] if frames else []
+    frame_V = [r.V.copy()] if frames else []
+    bar = SimTimeBar(limit, scene.name) if progress else None
+    t = 0.0
+    try:
+        while True:
+            t = min(t + chunk, limit)
+            r.advance_to(t)
+            while frame_times and frame_times[0] <= t + 1e-12:
+                frame_times.pop(0)
+                frame_V.append(r.V.copy())
+            if bar:
+                bar.update(t)
+            if t >= limit - 1e-12:
+                break
+            if to_rest and t >= time_s and r.at_rest():
+                break
+    except SimulationError as e:
+        if bar:
+            bar.close()
+        if out:
+            write_mesh_pair(out, "last_good", r.V, r.F)
+            m = {"status": "failed", "error": str(e), "sim_time_s": r.drape.time_s,
+                 "wall_time_s": r.wall_s}
+            (out / "metrics.json").write_text(json.dumps(m, indent=2))
+        raise SimulationError(f"{scene.name}: the drape failed at t = {r.drape.time_s:.4g} s "
+                              f"(last good state kept{' in ' + str(out) if out else ''}): {e}") from None
+    if bar:
+        bar.close()
+    metrics = r.metrics()
+    if out:
+        write_mesh_pair(out, "final", r.V, r.F)
+        if render:
+            from .render import render_animation, render_scene
+            meshes = [o.mesh for o in scene.obstacles if o.mesh is not None]
+            render_scene(out / "final.png", cloth=(r.V, r.F), obstacles=meshes,
+                         title=f"{scene.name}: {scene.fabric.name}, t = {r.drape.time_s:.2f} s")
+            if frames:
+                render_animation(out / "anim.gif", frame_V, r.F, obstacles=meshes)
+        (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
+    return DrapeResult(r.V, r.F, metrics, out)

@@ -1,0 +1,90 @@
+"""Shared command-line plumbing of the example scripts (py/sphere.py, py/tablecloth.py).
+
+The scripts only parse arguments and call the package; this module holds the options every
+scene has (fabric, engine, outputs) and turns errors into one-line messages with a non-zero
+exit status, so nothing is half-written that looks like a result.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Callable
+
+from . import fabrics
+from .drape import EngineOptions
+from .errors import InvalidInputError, SimulationError
+
+
+def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: float) -> None:
+    p.add_argument("--fabric", default=fabric,
+                   help=f"library fabric or .toml/.json file (default {fabric}; "
+                        "see `python -m fabricdrape fabric list`)")
+    p.add_argument("--bending-scale", type=float, default=1.0,
+                   help="multiply H1, H2, Hs by this (seed Example 2: 5, 1, 0.2; default 1)")
+    p.add_argument("--grain", type=float, default=0.0,
+                   help="warp direction from the pattern x axis, degrees (default 0)")
+    p.add_argument("--time", type=float, default=time_s,
+                   help=f"simulated time, s (default {time_s}); with --to-rest the minimum")
+    p.add_argument("--to-rest", action="store_true",
+                   help="go on until the cloth is at rest (RMS speed < 2 mm/s and every "
+                        "node's net force < 2 %% of its weight), at most --rest-limit s")
+    p.add_argument("--rest-limit", type=float, default=20.0,
+                   help="longest simulated time with --to-rest, s (default 20)")
+    p.add_argument("--frames", type=int, default=0,
+                   help="write anim.gif with this many frames (default 0: none)")
+    p.add_argument("--out", default=None, help="output folder (default out/<scene>-<fabric>/)")
+    p.add_argument("--integrator", choices=("cvode", "implicit_euler"), default="cvode",
+                   help="CVODE BDF with error control (default) or fixed-step implicit Euler")
+    p.add_argument("--euler-step", type=float, default=1e-3,
+                   help="implicit Euler step, s (default 0.001)")
+    p.add_argument("--rtol", type=float, default=EngineOptions.rtol,
+                   help=f"CVODE relative tolerance (default {EngineOptions.rtol})")
+    p.add_argument("--friction", type=float, default=None,
+                   help="friction coefficient against obstacles (default: the fabric's, "
+                        "else 0.3)")
+    p.add_argument("--thickness", type=float, default=None,
+                   help="cloth thickness, m; half of it is the contact offset (default: the "
+                        "fabric's, else 1 mm, i.e. a 0.5 mm offset)")
+    p.add_argument("--no-render", action="store_true", help="skip final.png / anim.gif")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def fabric_from(args: argparse.Namespace):
+    f = fabrics.get(args.fabric)
+    if args.bending_scale != 1.0:
+        f = f.with_bending_scale(args.bending_scale)
+    return f
+
+
+def engine_from(args: argparse.Namespace) -> EngineOptions:
+    return EngineOptions(integrator=args.integrator, euler_step_s=args.euler_step,
+                         rtol=args.rtol, friction=args.friction, thickness_m=args.thickness)
+
+
+def out_dir(args: argparse.Namespace, scene: str) -> Path:
+    if args.out:
+        return Path(args.out)
+    label = Path(args.fabric).stem if args.fabric.endswith((".toml", ".json")) else args.fabric
+    if args.bending_scale != 1.0:
+        label += f"-bending{args.bending_scale:g}"
+    return Path("out") / f"{scene}-{label}"
+
+
+def main_guard(body: Callable[[], dict]) -> int:
+    """Runs ``body`` (which returns the metrics); prints a summary, or one error line."""
+    try:
+        metrics = body()
+    except (InvalidInputError, SimulationError) as e:
+        first = str(e).splitlines()
+        print(f"error: {first[0]}" + (f" (+{len(first) - 1} more lines)" if len(first) > 1 else ""),
+              file=sys.stderr)
+        for line in first[1:6]:
+            print(f"  {line.strip()}", file=sys.stderr)
+        return 2 if isinstance(e, InvalidInputError) else 1
+    keys = ("sim_time_s", "wall_time_s", "steps", "nodes", "max_penetration_m", "max_strain",
+            "at_rest", "folds", "drape_area_ratio")
+    print(json.dumps({k: metrics[k] for k in keys if k in metrics}))
+    return 0
