@@ -339,6 +339,11 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   violations.require_non_negative("options.initial_step_s", options.initial_step_s, "s");
   if (options.max_num_steps <= 0)
     violations.add("options.max_num_steps", std::to_string(options.max_num_steps), "must be > 0");
+  if (options.max_nonlinear_iterations < 1)
+    violations.add("options.max_nonlinear_iterations",
+                   std::to_string(options.max_nonlinear_iterations), "must be >= 1");
+  violations.require_positive("options.nonlinear_convergence_coefficient",
+                              options.nonlinear_convergence_coefficient, "");
   if (options.max_order < 1 || options.max_order > 5)
     violations.add("options.max_order", std::to_string(options.max_order),
                    "must be in 1..5 (BDF)");
@@ -381,6 +386,10 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
 
   s.check(CVodeSetMaxNumSteps(s.cvode, options.max_num_steps), "CVodeSetMaxNumSteps");
   s.check(CVodeSetMaxOrd(s.cvode, options.max_order), "CVodeSetMaxOrd");
+  s.check(CVodeSetMaxNonlinIters(s.cvode, options.max_nonlinear_iterations),
+          "CVodeSetMaxNonlinIters");
+  s.check(CVodeSetNonlinConvCoef(s.cvode, options.nonlinear_convergence_coefficient),
+          "CVodeSetNonlinConvCoef");
   if (options.max_step_s > 0) s.check(CVodeSetMaxStep(s.cvode, options.max_step_s), "CVodeSetMaxStep");
   if (options.initial_step_s > 0)
     s.check(CVodeSetInitStep(s.cvode, options.initial_step_s), "CVodeSetInitStep");

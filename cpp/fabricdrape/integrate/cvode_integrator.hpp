@@ -27,6 +27,8 @@ struct CvodeOptions {
   double initial_step_s = 0.0;      ///< first step, s; 0 = CVODE's own estimate
   long max_num_steps = 100000;      ///< max accepted steps per advance_to() call, > 0
   int max_order = 5;                ///< max BDF order, 1..5
+  int max_nonlinear_iterations = 3;  ///< Newton iterations per step before it fails (CVODE: 3)
+  double nonlinear_convergence_coefficient = 0.1;  ///< CVODE's Newton tolerance factor (0.1)
 };
 
 /// CVODE (BDF, Newton) on a SecondOrderProblem, with a sparse direct solve of the reduced

@@ -41,7 +41,7 @@ ReducedSystem::ReducedSystem(const Eigen::VectorXd& masses_kg)
 }
 
 bool ReducedSystem::same_pattern_as_analysed() const {
-  if (!analysed_ || analysed_ldlt_ != use_ldlt_) return false;
+  if (!analysed_ || analysed_solver_ != solver_) return false;
   const Eigen::Index n = A_.cols();
   if (static_cast<Eigen::Index>(outer_.size()) != n + 1) return false;
   if (static_cast<Eigen::Index>(inner_.size()) != A_.nonZeros()) return false;
@@ -53,7 +53,7 @@ void ReducedSystem::remember_pattern() {
   outer_.assign(A_.outerIndexPtr(), A_.outerIndexPtr() + A_.cols() + 1);
   inner_.assign(A_.innerIndexPtr(), A_.innerIndexPtr() + A_.nonZeros());
   analysed_ = true;
-  analysed_ldlt_ = use_ldlt_;
+  analysed_solver_ = solver_;
 }
 
 bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, double a,
@@ -66,11 +66,25 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
   else
     A_ = M_ - b * K;
   A_.makeCompressed();
-  use_ldlt_ = symmetric;
+  // Symmetric: CHOLMOD's supernodal Cholesky first (A is SPD whenever K is negative
+  // semi-definite and C is too, the usual case with PSD-projected Hessians: several times
+  // faster than a simplicial factorisation on cloth meshes), then LDL^T, then LU.
+  solver_ = symmetric ? Solver::cholmod : Solver::lu;
   bool ok = false;
-  for (int attempt = 0; attempt < 2 && !ok; ++attempt) {
+  while (!ok) {
     const bool same = same_pattern_as_analysed();
-    if (use_ldlt_) {
+    if (solver_ == Solver::cholmod) {
+      if (!same) {
+        chol_.analyzePattern(A_);
+        ++stats.symbolic_analyses;
+        remember_pattern();
+      }
+      chol_.factorize(A_);
+      ++stats.factorizations;
+      ++stats.ldlt_factorizations;
+      ok = chol_.info() == Eigen::Success;
+      if (!ok) solver_ = Solver::ldlt;  // not positive definite
+    } else if (solver_ == Solver::ldlt) {
       if (!same) {
         ldlt_.analyzePattern(A_);
         ++stats.symbolic_analyses;
@@ -81,7 +95,7 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
       ++stats.ldlt_factorizations;
       ok = ldlt_.info() == Eigen::Success;
       // LDL^T without pivoting can meet a zero pivot on an indefinite matrix: retry with LU.
-      if (!ok) use_ldlt_ = false;
+      if (!ok) solver_ = Solver::lu;
     } else {
       if (!same) {
         lu_.analyzePattern(A_);
@@ -101,7 +115,9 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
 bool ReducedSystem::solve(const Eigen::Ref<const Eigen::VectorXd>& r,
                           Eigen::Ref<Eigen::VectorXd> z, IntegratorStats& stats) {
   const auto t0 = Clock::now();
-  if (use_ldlt_)
+  if (solver_ == Solver::cholmod)
+    z_tmp_ = chol_.solve(r);
+  else if (solver_ == Solver::ldlt)
     z_tmp_ = ldlt_.solve(r);
   else
     z_tmp_ = lu_.solve(r);

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <Eigen/CholmodSupport>
 #include <Eigen/SparseLU>
 #include <vector>
 
@@ -24,8 +25,8 @@ bool is_symmetric(const SparseMatrixD& S, double rel_tol = 1e-12);
 bool all_finite(const SparseMatrixD& S);
 
 /// Assembles and factorises A = diag(masses) - a C - b K, then solves A z = r.
-/// Chooses SimplicialLDLT when `symmetric` (falls back to SparseLU if LDL^T meets a zero
-/// pivot), else SparseLU; redoes the symbolic analysis only when the sparsity pattern of A
+/// Chooses CHOLMOD's supernodal Cholesky when `symmetric` (falling back to SimplicialLDLT if
+/// A is not positive definite, and to SparseLU if LDL^T meets a zero pivot), else SparseLU; redoes the symbolic analysis only when the sparsity pattern of A
 /// or the chosen solver changed. Counts and times go to the given stats.
 class ReducedSystem {
  public:
@@ -48,11 +49,13 @@ class ReducedSystem {
 
   SparseMatrixD M_;  // diag(masses), stored as a sparse matrix to add to C and K
   SparseMatrixD A_;
+  enum class Solver { cholmod, ldlt, lu };
+  Eigen::CholmodSupernodalLLT<SparseMatrixD, Eigen::Lower> chol_;
   Eigen::SimplicialLDLT<SparseMatrixD> ldlt_;
   Eigen::SparseLU<SparseMatrixD> lu_;
-  bool use_ldlt_ = false;
+  Solver solver_ = Solver::lu;
   bool analysed_ = false;
-  bool analysed_ldlt_ = false;
+  Solver analysed_solver_ = Solver::lu;
   std::vector<SparseMatrixD::StorageIndex> outer_, inner_;
   Eigen::VectorXd z_tmp_;
 };
