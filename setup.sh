@@ -103,6 +103,10 @@ case "${1:-}" in
   demo)
     say "running the demo"
     "$PY" -m fabricdrape fabric show cotton
+    "$PY" -m fabricdrape doctor
+    "$PY" py/sphere.py --nodes 21 --size 0.4 --radius 0.1 --time 1.0 --frames 20 \
+      --out out/demo-sphere
+    say "wrote out/demo-sphere/ (final.png, anim.gif, metrics.json, ...)"
     ;;
   test)
     say "C++ tests (ctest)"

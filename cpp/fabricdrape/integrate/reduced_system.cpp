@@ -38,6 +38,9 @@ ReducedSystem::ReducedSystem(const Eigen::VectorXd& masses_kg)
   M_.reserve(Eigen::VectorXi::Constant(masses_kg.size(), 1));
   for (Eigen::Index i = 0; i < masses_kg.size(); ++i) M_.insert(i, i) = masses_kg[i];
   M_.makeCompressed();
+  // CHOLMOD reports a matrix that is not positive definite by printing a warning; that case
+  // is expected (we fall back to LDL^T) and must not reach the user's terminal.
+  chol_.cholmod().print = 0;
 }
 
 bool ReducedSystem::same_pattern_as_analysed() const {

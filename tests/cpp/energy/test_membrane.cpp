@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/seed_fabrics.hpp"
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
@@ -36,19 +38,7 @@ constexpr double kHessRelTol = 1e-5;
 
 // Seed Table II "cotton 1" with nu2 made exactly reciprocal (nu2 = nu1 D2 / D1), so the
 // symmetric tensor is exact and D_theta of seed eq. 9 applies unchanged.
-FabricModuli cotton1() {
-  FabricModuli m;
-  m.rho = 0.218;
-  m.D1 = 3475;
-  m.D2 = 2865;
-  m.Ds = 191;
-  m.nu1 = 0.215;
-  m.nu2 = 0.215 * 2865.0 / 3475.0;
-  m.H1 = 87.7e-6;
-  m.H2 = 61.4e-6;
-  m.Hs = 11.42e-6;
-  return m;
-}
+FabricModuli cotton1() { return test::seed_cotton1_reciprocal(); }
 
 Eigen::Matrix3d cotton1_C() { return Fabric(cotton1()).C_membrane(); }
 

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/seed_fabrics.hpp"
+
 #include <Eigen/Dense>
 #include <cmath>
 
@@ -12,31 +14,10 @@ using namespace fabricdrape;
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
-FabricModuli table1() {  // seed Table I, H in uN*m converted to N*m
-  FabricModuli m;
-  m.rho = 0.125;
-  m.D1 = 3657;
-  m.D2 = 3627;
-  m.Ds = 36.8;
-  m.nu1 = 0.096;
-  m.nu2 = 0.086;
-  m.H1 = 5.07e-6;
-  m.H2 = 4.41e-6;
-  m.Hs = 1.55e-6;
-  return m;
-}
+FabricModuli table1() { return test::seed_table1(); }
 
-FabricModuli reciprocal() {  // seed Table II "cotton 1" with nu2 made exactly reciprocal
-  FabricModuli m;
-  m.rho = 0.218;
-  m.D1 = 3475;
-  m.D2 = 2865;
-  m.Ds = 191;
-  m.nu1 = 0.215;
-  m.nu2 = 0.215 * 2865.0 / 3475.0;
-  m.H1 = 87.7e-6;
-  m.H2 = 61.4e-6;
-  m.Hs = 11.42e-6;
+FabricModuli reciprocal() {  // with bending Poisson ratios, reciprocal too
+  FabricModuli m = test::seed_cotton1_reciprocal();
   m.mu1 = 0.1;
   m.mu2 = 0.1 * 61.4 / 87.7;
   return m;

@@ -7,24 +7,13 @@
 #include <cmath>
 
 #include "fabricdrape/common/error.hpp"
+#include "support/seed_fabrics.hpp"
 
 using namespace fabricdrape;
 
 namespace {
 
-Fabric cotton_rayon() {  // seed Table I
-  FabricModuli m;
-  m.rho = 0.125;
-  m.D1 = 3657;
-  m.D2 = 3627;
-  m.Ds = 36.8;
-  m.nu1 = 0.096;
-  m.nu2 = 0.086;
-  m.H1 = 5.07e-6;
-  m.H2 = 4.41e-6;
-  m.Hs = 1.55e-6;
-  return Fabric(m);
-}
+Fabric cotton_rayon() { return Fabric(test::seed_table1()); }
 
 std::shared_ptr<ClothModel> small_cloth(int n, double size) {
   return std::make_shared<ClothModel>(make_rectangle(size, size, n, n), std::vector<Fabric>{cotton_rayon()});
