@@ -1,62 +1,95 @@
 // Orthotropic bending energy: value, gradient and exact Hessian (see bending.hpp).
 //
-// Discrete second fundamental form: quadratic six-node patch (Phaal & Calladine, "A simple
-//   class of finite elements for plate and shell problems", IJNME 35, 1992; Onate & Zarate,
-//   "Rotation-free triangular plate and shell elements", IJNME 47, 2000, the BST patch).
-//   Triangle f (corners x0, x1, x2, rest material coordinates U0..U2, barycentric l_k) and
-//   the node d_i opposite each edge i in the neighbour: interpolate
-//     r(U) = sum_k l_k x_k + sum_i c_i b_i(U),   b_i = l_{i+1} l_{i+2} (edge bubbles),
-//   through all six nodes (d_i at its rest position unfolded into f's material frame). With
-//   nhat the face normal, s_i = nhat . c_i and B_ab = nhat . d2r/dU_a dU_b = sum_i s_i G_i,
-//   G_i the (constant) Hessian of b_i in Voigt form [11, 22, 2*12]. The interpolation
-//   conditions read z_j = sum_i b_i(d_j) s_i, where z_j = nhat . (x_dj - x_e) is the height of
-//   d_j above f's plane (x_e a corner). So kappa = G Bmat^-1 z: exact for any quadratic
-//   surface on ANY mesh (hence consistent and independent of the diagonal direction).
-//   Why not the mid-edge operator of Grinspun et al. 2006 with averaged normals (libshell
-//   with its extra edge DOFs at 0, Chen et al. 2018)? It was implemented first and measured:
-//   on a 30x30 grid bent onto a cylinder at 45 deg to the edges it is 74 % too stiff with
-//   alternating diagonals and 42 % too soft with same-direction diagonals, because the
-//   dihedral angle of a non-parallelogram hinge is not twice the mid-edge normal rotation;
-//   libshell removes this by solving for the extra edge DOFs, which an EnergyTerm on
-//   positions alone cannot. The quadratic patch gives < 0.1 % on the same tests.
+// THE DEFECT THIS REPLACES. The previous operator took kappa_f straight from the six-node
+//   quadratic patch of triangle f (Phaal & Calladine, "A simple class of finite elements for
+//   plate and shell problems", IJNME 35, 1992): exact for quadratic surfaces on any mesh,
+//   yet on make_rectangle's alternating-diagonal mesh a free strip in pure bending came out
+//   2.7x too soft. Diagnosis (flat-state Hessian, 13 x 13 nodes, outer two rings held on
+//   z = x^2/2): the quadratic field is NOT an equilibrium of the discrete energy (interior
+//   nodal forces 25 % of the element force scale; 0 on the same-diagonal mesh), and letting
+//   the interior relax lowers the energy by 33 % (y^2/2: 23 %; xy: 0 %). The relaxed
+//   fluctuation is a 2-periodic (2 x 2 quad cell) pattern carrying an alternating-sign twist
+//   in the triangles: a homogenisation mode. Its cause: the patch curvature is not
+//   conservative, sum_f A_f kappa_f(w) != boundary terms for a periodic w, so a grid-scale
+//   fluctuation couples linearly to the smooth curvature and relaxes it. A same-diagonal
+//   mesh has one node per periodic cell, hence no fluctuation and no defect.
+//
+// THE OPERATOR. Divergence theorem over triangle f (the BST of Onate & Zarate,
+//   "Rotation-free triangular plate and shell elements", IJNME 47, 2000, curvature as a line
+//   integral of mid-side gradients):
+//     kappa_f = 1/A_f sum_{i=0..2} l_i sigma_i nu_i nu_i^T      (Voigt [11, 22, 2*12]),
+//   nu_i the outward unit normal of edge i in f's material frame, l_i its rest length and
+//   sigma_i the outward normal slope of the surface at the edge midpoint, measured from f's
+//   plane (the tangential slope at the midpoint is 0 for anything that vanishes at both edge
+//   ends). The midpoint slope is single-valued per edge: with Q_f, Q_g the six-node quadratic
+//   patches of f and of its neighbour g across edge i (each relative to its own plane),
+//     sigma_i^f = 1/2 [ a_f,i + 2 psi_i - a_g,j ],   sigma_j^g = 1/2 [ a_g,j + 2 psi_i - a_f,i ],
+//   a_f,i = nu_i . grad Q_f(m_i) the patch's outward slope at the midpoint, 2 psi_i the tilt
+//   of g's plane (= theta_i for the default hinge function). Taking the mid-side gradient
+//   from the quadratic patch follows the EBST (Flores & Onate, "Improvements in the membrane
+//   behaviour of the three node rotation-free BST shell triangle using an assumed strain
+//   approach", CMAME 194, 2005); averaging the two patches' values is this file's choice,
+//   and gives both properties the old operator lacked or had:
+//   (1) exact for every quadratic surface w on any mesh: Q_f = Q_g = w, so
+//       sigma^f = d/dnu (w - I_f w)(m_i) and kappa_f = 1/A_f oint grad(w - I_f w) nu^T =
+//       Hess w (midpoint rule exact for the linear integrand; I_f the linear interpolant);
+//   (2) conservative: sigma^f + sigma^g = 2 psi_i, so sum_f A_f kappa_f = sum_e l_e theta_e
+//       nu_e nu_e^T (+ free edges) = the distributional Hessian, which vanishes for every
+//       compactly supported or periodic fluctuation: the quadratic field is an exact discrete
+//       equilibrium and no fluctuation can relax it (tested: BendingEnergy.Quadratic...).
+//   The averaged mid-edge operator (a = 0, sigma = theta/2) is (2) without (1): on the
+//   alternating mesh it was measured 74 % too stiff at 45 deg; the patch alone is (1)
+//   without (2). The price is the stencil: kappa_f involves the 3 hinges of f and the 2 other
+//   hinges of each neighbour (9 hinges, 12 nodes), kappa_f = L_f psi, L_f constant 3 x 9.
+//
+// Patch Q_f (unchanged from the previous version): r(U) = sum_k l_k x_k + sum_i c_i b_i(U),
+//   b_i = l_{i+1} l_{i+2}, through f's corners and the three nodes d_j opposite its edges (at
+//   their rest positions unfolded into f's frame). With s_i the normal bubble coefficients,
+//   the interpolation conditions read z_j = sum_i b_i(d_j) s_i, z_j the height of d_j above
+//   f's plane, so s = Bmat^-1 z. Only scalars (midpoint slopes, hinge tilts) pass between
+//   neighbours, so panels with different material frames meet without any rotation.
 //
 // Heights from hinge angles: for the neighbour turned by the dihedral angle theta_j about
 //   the shared edge, z_j = h_j sin(theta_j) exactly (h_j the distance of d_j from the edge
 //   line). We use z_j = hbar_j * 2 g(theta_j / 2) with the REST distance hbar_j and a hinge
 //   function g (below); all agree with h sin(theta) to O(theta^3 + strain * theta). The
-//   membrane strain of cloth is ~1e-3 (tensile moduli ~1e8 1/m^2 above bending moduli), and
-//   the rest distance makes kappa = L psi, psi_i = g(theta_i / 2), with a constant 3x3 L, so
-//   the element energy A/2 kappa^T C_B kappa = 1/2 psi^T K psi (K = A L^T C_B L) and its
-//   Hessian is a sum of hinge-angle terms, as in Discrete Shells (Grinspun et al. 2003).
-//   In the material frame directly: U is (warp, weft), so kappa = [k11, k22, 2 k12] needs no
-//   rotation; flat rest shape, B0 = 0.
+//   membrane strain of cloth is ~1e-3, and the rest distance makes kappa = L psi, psi_e =
+//   g(theta_e / 2), with constant L, so the element energy A/2 kappa^T C_B kappa =
+//   1/2 psi^T K psi (K = A L^T C_B L) and its Hessian is a sum of hinge-angle terms, as in
+//   Discrete Shells (Grinspun et al. 2003). In the material frame directly: U is (warp,
+//   weft), so kappa = [k11, k22, 2 k12] needs no rotation; flat rest shape, B0 = 0.
 //
 // Hinge function g (HingeFunction). A draped fabric forms creases that a mesh resolves as
 //   hinges near theta = pi. The pure height z = h sin(theta) (Phaal & Calladine) falls back
 //   to 0 at a complete fold: a closed crease would cost nothing. tan (Grinspun 2006) gives
 //   2 tan(85 deg) = 22.9 instead of the true turning angle 2.97 at theta = 170 deg (energy
-//   x59) and diverges at pi: stiff, badly conditioned Newton steps in exactly the states that
-//   draping produces. sin(theta/2) stays finite but its restoring moment cos(theta/2)
+//   x59) and diverges at pi. sin(theta/2) stays finite but its restoring moment cos(theta/2)
 //   vanishes at pi. The default g(a) = a makes 2 g = theta, the exact turning angle of a
-//   crease; the energy is theta^2-like as in Discrete Shells, the moment linear in the angle,
-//   and the Hessian of psi is that of theta. All agree to O(theta^3) for smooth drapes
-//   (measured: < 0.1 % apart on the cylinder tests).
+//   crease; the energy is theta^2-like as in Discrete Shells, the moment linear in the angle.
 //
-// Boundary edges (no neighbour): a free edge. Its bubble coefficient is not fixed by any
-//   node, so it is chosen to minimise the element energy (the natural boundary condition:
-//   no bending moment across a free edge): with Nn the null space of the remaining rows,
-//   s = (I - Nn (Nn^T Q Nn)^+ Nn^T Q) Bmat^+ z, Q = G^T C_B G. This is the position-only
-//   analogue of libshell's free extra DOF on a boundary edge. It leaves an O(h) boundary
-//   layer: the total cylinder energy is 2.5-4.4 % low at 30x30 nodes on 0.2 m, 0.8-1.4 % at
-//   90x90, while interior triangles are exact to < 0.1 %. Singular interpolation systems
-//   (six nodes on a conic) take the same pseudo-inverse route instead of dividing by zero.
+// Free edges (no neighbour). (i) In a patch Q_f the bubble coefficient of a free edge is
+//   fixed by no node; it is chosen to minimise 1/2 s^T G^T C_B G s (G: bubble Hessians), with
+//   Nn the null space of the remaining rows: s = (I - Nn (Nn^T Q Nn)^+ Nn^T Q) Bmat^+ z,
+//   Q = G^T C_B G. (ii) In kappa_f the slope sigma across a free edge is free; it is chosen
+//   to minimise the element energy, kappa_f = (I - V (V^T C_B V)^+ V^T C_B) kappa_0 with V
+//   the columns l_i/A_f nu_i nu_i^T of the free edges: this is exactly the natural boundary
+//   condition of a free edge, zero normal moment M_nn = (C_B kappa) . nu nu^T = 0. Both leave
+//   an O(h) boundary layer in a prescribed-shape test (the cylinder totals below), none in
+//   the free strip under end moments, whose free edges carry M_nn = 0.
 //
 // Dihedral angle and its derivatives: theta = atan2(y, x) with x = n1 . n2,
 //   y = (n1 x n2) . e / |e|, n1 = (b - a) x (c - a), n2 = (a - b) x (d - b), e = a - b, for the
-//   hinge a-b with own opposite corner c and neighbour's opposite node d; the Hessian is the
-//   chain rule through (n1, n2, e), the same route as libshell's angle() and edgeTheta(),
-//   derived here from scratch (the second derivatives of n1, n2 are the constant bilinear
-//   cross-product terms). Equivalent to the closed forms of Tamstorf & Grinspun 2013.
+//   hinge a-b with opposite corners c and d; the Hessian is the chain rule through
+//   (n1, n2, e), the same route as libshell's angle() and edgeTheta(), derived here from
+//   scratch. Equivalent to the closed forms of Tamstorf & Grinspun 2013. The angle is
+//   symmetric in the two triangles (swapping (a, c) with (b, d) leaves x and y unchanged), so
+//   each hinge is evaluated once per call.
+//
+// Hessian. E = sum_f 1/2 psi_f^T K_f psi_f gives
+//   d2E/dx2 = sum_f J_f K_f J_f^T + sum_e m_e d2 psi_e/dx2,  m_e = sum_f (K_f psi_f)_e,
+//   J_f the 36 x 9 Jacobian of the element's hinges. The second sum is added to the block of
+//   the hinge's first triangle (its four nodes lie in that stencil), so each triangle emits
+//   one block. project_psd keeps the first sum only (Gauss-Newton, PSD since K_f >= 0).
 #include "fabricdrape/energy/bending.hpp"
 
 #include <Eigen/Dense>
@@ -75,6 +108,7 @@ using Vec9 = Eigen::Matrix<double, 9, 1>;
 using Mat9 = Eigen::Matrix<double, 9, 9>;
 using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;
+using Vec9b = Eigen::Matrix<double, 9, 1>;
 using Mat9x12 = Eigen::Matrix<double, 9, 12>;
 
 Matrix3d cross_matrix(const Vector3d& v) {  // [v]x w = v x w
@@ -219,14 +253,33 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
   v.throw_if_any();
 
   const int nf = mesh.num_triangles();
-  elements_.resize(nf);
   const auto& T = mesh.triangles();
   const auto& R = mesh.rest_material_m();
   const auto& N = mesh.triangle_neighbors();
+  const auto& TE = mesh.triangle_edges();
+
+  // Hinges: one per interior edge, oriented from its first triangle (the "owner").
+  hinges_.assign(mesh.num_edges(), Hinge{{-1, -1, -1, -1}, {-1, -1}});
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0; i < 3; ++i) {
+      const int g = N(f, i);
+      Hinge& h = hinges_[TE(f, i)];
+      if (g < 0 || h.node[0] >= 0) continue;
+      h.node[0] = T(f, (i + 1) % 3);
+      h.node[1] = T(f, (i + 2) % 3);
+      h.node[2] = T(f, i);
+      for (int k = 0; k < 3; ++k)
+        if (T(g, k) != h.node[0] && T(g, k) != h.node[1]) h.node[3] = T(g, k);
+      h.tri[0] = f;
+      h.tri[1] = g;
+      interior_.push_back(TE(f, i));
+    }
+
+  // Pass 1, per triangle: patch map S3 (psi of its own edges -> bubble coefficients s),
+  // midpoint slopes a = M psi (M = Rslope S3), edge columns v_i = l_i / A nu_i nu_i^T.
+  std::vector<Matrix3d> Mslope(nf), Vcol(nf);
   for (int f = 0; f < nf; ++f) {
-    Element& el = elements_[f];
     const Matrix3d& C = C_B_per_panel[mesh.triangle_panel()[f]];
-    for (int k = 0; k < 3; ++k) el.node[k] = T(f, k);
     Eigen::Vector2d U[3];
     for (int k = 0; k < 3; ++k) U[k] << R(f, 2 * k), R(f, 2 * k + 1);
     Eigen::Matrix2d Dm;
@@ -253,7 +306,6 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
     double hbar[3] = {0, 0, 0};
     int rows[3], m = 0;
     for (int i = 0; i < 3; ++i) {
-      el.node[3 + i] = -1;
       const int g = N(f, i);
       if (g < 0) continue;
       const int a = T(f, (i + 1) % 3), b = T(f, (i + 2) % 3);
@@ -262,10 +314,7 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
         const Eigen::Vector2d Ug(R(g, 2 * k), R(g, 2 * k + 1));
         if (T(g, k) == a) ga = Ug;
         else if (T(g, k) == b) gb = Ug;
-        else {
-          gd = Ug;
-          el.node[3 + i] = T(g, k);
-        }
+        else gd = Ug;
       }
       const Eigen::Vector2d eg = gb - ga, rel = gd - ga;
       const double le2 = eg.squaredNorm();
@@ -281,11 +330,7 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
       hbar[i] = std::abs(across);
       rows[m++] = i;
     }
-    // s (normal components of the bubble coefficients) from the m existing heights z:
-    // interior (m = 3): s = B^-1 z. Free edges (m < 3): the undetermined modes minimise the
-    // element energy 1/2 s^T G^T C G s (natural boundary condition of a free edge, no
-    // moment across it): s = (I - Nn (Nn^T Q Nn)^+ Nn^T Q) B^+ z, Nn the null space of B.
-    Eigen::Matrix3d S3 = Eigen::Matrix3d::Zero();  // s = S3 * z (z indexed by edge)
+    Matrix3d S3 = Matrix3d::Zero();  // s = S3 * z (z indexed by edge)
     if (m > 0) {
       const Eigen::MatrixXd Bm = Brow.topRows(m);
       Eigen::JacobiSVD<Eigen::MatrixXd> svd(Bm, Eigen::ComputeFullU | Eigen::ComputeFullV);
@@ -298,17 +343,88 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
       Eigen::MatrixXd S = P;
       if (rank < 3) {
         const Eigen::MatrixXd Nn = svd.matrixV().rightCols(3 - rank);
-        const Eigen::Matrix3d Q = G.transpose() * C * G;
+        const Matrix3d Q = G.transpose() * C * G;
         const Eigen::MatrixXd NQN = Nn.transpose() * Q * Nn;
         const Eigen::MatrixXd NQNp = NQN.completeOrthogonalDecomposition().pseudoInverse();
-        S = (Eigen::Matrix3d::Identity() - Nn * NQNp * Nn.transpose() * Q) * P;
+        S = (Matrix3d::Identity() - Nn * NQNp * Nn.transpose() * Q) * P;
       }
       for (int r = 0; r < m; ++r) S3.col(rows[r]) = S.col(r);
     }
-    // z_i = hbar_i * 2 g(theta_i / 2) = 2 hbar_i psi_i.
-    for (int i = 0; i < 3; ++i) S3.col(i) *= 2.0 * hbar[i];
-    el.L = G * S3;
+    for (int i = 0; i < 3; ++i) S3.col(i) *= 2.0 * hbar[i];  // z_i = 2 hbar_i psi_i
+    // Outward slope of bubble k at the midpoint of edge i (l_i = 0, l_{i+1} = l_{i+2} = 1/2):
+    // grad b_k = l_{k+1} grad l_{k+2} + l_{k+2} grad l_{k+1}; nu_i = -grad l_i / |grad l_i|.
+    Matrix3d Rs;
+    const double A = mesh.rest_area_m2()(f);
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector2d nu = -gl[i].normalized();
+      const double li = (U[(i + 2) % 3] - U[(i + 1) % 3]).norm();
+      Vcol[f].col(i) << li / A * nu.x() * nu.x(), li / A * nu.y() * nu.y(),
+          li / A * 2.0 * nu.x() * nu.y();
+      Eigen::Vector3d lm = Eigen::Vector3d::Constant(0.5);
+      lm(i) = 0.0;
+      for (int k = 0; k < 3; ++k)
+        Rs(i, k) = nu.dot(lm((k + 1) % 3) * gl[(k + 2) % 3] + lm((k + 2) % 3) * gl[(k + 1) % 3]);
+    }
+    Mslope[f] = Rs * S3;
+  }
+
+  // Pass 2, per triangle: stencil and L = P_free * L0.
+  elements_.resize(nf);
+  for (int f = 0; f < nf; ++f) {
+    Element& el = elements_[f];
+    const Matrix3d& C = C_B_per_panel[mesh.triangle_panel()[f]];
+    std::fill(el.node, el.node + kMaxNodes, -1);
+    std::fill(el.hinge, el.hinge + kMaxHinges, -1);
+    auto add_node = [&](int nd) {
+      for (int k = 0; k < el.num_nodes; ++k)
+        if (el.node[k] == nd) return k;
+      el.node[el.num_nodes] = nd;
+      return el.num_nodes++;
+    };
+    auto add_hinge = [&](int e) {
+      for (int k = 0; k < el.num_hinges; ++k)
+        if (el.hinge[k] == e) return k;
+      el.hinge[el.num_hinges] = e;
+      for (int q = 0; q < 4; ++q) el.slot[el.num_hinges][q] = add_node(hinges_[e].node[q]);
+      return el.num_hinges++;
+    };
+    for (int k = 0; k < 3; ++k) add_node(T(f, k));
+    int own[3];  // local column of each own edge's hinge, -1 on a free edge
+    for (int i = 0; i < 3; ++i) own[i] = N(f, i) >= 0 ? add_hinge(TE(f, i)) : -1;
+    Mat3x9 L0 = Mat3x9::Zero();
+    Eigen::Matrix<double, 3, 3> V;  // free-edge columns
+    int nfree = 0;
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d vi = Vcol[f].col(i);
+      const int g = N(f, i);
+      if (g < 0) {
+        V.col(nfree++) = vi;
+        continue;
+      }
+      // sigma_i = 1/2 M_f(i,:) psi_f + psi_i - 1/2 M_g(j,:) psi_g.
+      for (int k = 0; k < 3; ++k)
+        if (own[k] >= 0) L0.col(own[k]) += 0.5 * Mslope[f](i, k) * vi;
+      L0.col(own[i]) += vi;
+      int j = -1;
+      for (int k = 0; k < 3; ++k)
+        if (TE(g, k) == TE(f, i)) j = k;
+      for (int k = 0; k < 3; ++k) {
+        if (N(g, k) < 0) continue;
+        const int col = add_hinge(TE(g, k));
+        L0.col(col) -= 0.5 * Mslope[g](j, k) * vi;
+      }
+    }
+    el.L = L0;
+    if (nfree > 0) {
+      const Eigen::MatrixXd Vf = V.leftCols(nfree);
+      const Eigen::MatrixXd VCV = Vf.transpose() * C * Vf;
+      const Eigen::MatrixXd VCVp = VCV.completeOrthogonalDecomposition().pseudoInverse();
+      const Matrix3d Pf = Matrix3d::Identity() - Vf * VCVp * Vf.transpose() * C;
+      el.L = Pf * L0;
+    }
     el.K = mesh.rest_area_m2()(f) * el.L.transpose() * C * el.L;
+    for (int i = 0; i < 3; ++i)
+      if (own[i] >= 0 && hinges_[TE(f, i)].tri[0] == f) el.owned[el.num_owned++] = own[i];
   }
 }
 
@@ -319,28 +435,18 @@ void BendingEnergy::check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const {
                                   "must have 3 * #V = " + std::to_string(3 * num_nodes_)}});
 }
 
-void BendingEnergy::element_psi(const Element& el, int f, const double* x, Eigen::Vector3d& psi,
-                                Eigen::Matrix<double, 18, 3>* dpsi, Mat18* hess) const {
-  double dps[3] = {0, 0, 0}, d2ps[3] = {0, 0, 0};
-  Vec12 grads[3];
-  Mat12 hesss[3];
-  int slots[3][4];
-  bool active[3] = {false, false, false};
-  for (int i = 0; i < 3; ++i) {
-    psi(i) = 0.0;
-    if (el.node[3 + i] < 0) continue;
-    active[i] = true;
-    const int s[4] = {(i + 1) % 3, (i + 2) % 3, i, 3 + i};  // a, b, c, d local slots
+void BendingEnergy::eval_hinges(const double* x, bool grad, std::vector<HingeState>& hs) const {
+  hs.resize(hinges_.size());
+  for (int e : interior_) {
+    const Hinge& h = hinges_[e];
     Vector3d p[4];
-    for (int k = 0; k < 4; ++k) {
-      slots[i][k] = s[k];
-      p[k] = Eigen::Map<const Vector3d>(x + 3 * el.node[s[k]]);
-    }
+    for (int k = 0; k < 4; ++k) p[k] = Eigen::Map<const Vector3d>(x + 3 * h.node[k]);
     double theta = 0.0;
-    if (!hinge_angle(p[0], p[1], p[2], p[3], &theta, dpsi ? &grads[i] : nullptr,
-                     hess ? &hesss[i] : nullptr)) {
+    HingeState& s = hs[e];
+    if (!hinge_angle(p[0], p[1], p[2], p[3], &theta, grad ? &s.grad : nullptr, nullptr)) {
       std::ostringstream os;
-      os << "bending energy: triangle " << f << " or its neighbour across edge " << i
+      os << "bending energy: triangle " << h.tri[0] << " or its neighbour " << h.tri[1]
+         << " across edge " << h.node[0] << "-" << h.node[1]
          << " is collapsed (zero area) or not finite at the current positions; the hinge "
             "angle is undefined";
       throw SimulationError(os.str());
@@ -349,44 +455,43 @@ void BendingEnergy::element_psi(const Element& el, int f, const double* x, Eigen
     hinge_g(hinge_, 0.5 * theta, &g, &g1, &g2);
     if (!std::isfinite(g)) {
       std::ostringstream os;
-      os << "bending energy: hinge function of triangle " << f << ", edge " << i
+      os << "bending energy: hinge function at edge " << h.node[0] << "-" << h.node[1]
          << " is infinite at dihedral angle " << theta << " rad (tan hinge at pi)";
       throw SimulationError(os.str());
     }
-    psi(i) = g;
-    dps[i] = 0.5 * g1;   // d psi / d theta
-    d2ps[i] = 0.25 * g2;  // d2 psi / d theta2
+    s.psi = g;
+    s.dps = 0.5 * g1;    // d psi / d theta
+    s.d2ps = 0.25 * g2;  // d2 psi / d theta2
   }
-  if (!dpsi) return;
-  dpsi->setZero();
-  for (int i = 0; i < 3; ++i) {
-    if (!active[i]) continue;
-    for (int k = 0; k < 4; ++k)
-      dpsi->block<3, 1>(3 * slots[i][k], i) = dps[i] * grads[i].segment<3>(3 * k);
+}
+
+void BendingEnergy::gather_psi(const Element& el, const std::vector<HingeState>& hs,
+                               Vec9& psi) const {
+  psi.setZero();
+  for (int k = 0; k < el.num_hinges; ++k) psi(k) = hs[el.hinge[k]].psi;
+}
+
+double BendingEnergy::moments(const std::vector<HingeState>& hs, std::vector<double>& m) const {
+  m.assign(hinges_.size(), 0.0);
+  double E = 0.0;
+  Vec9 psi;
+  for (const Element& el : elements_) {
+    gather_psi(el, hs, psi);
+    const Vec9 Kp = el.K * psi;
+    E += 0.5 * psi.dot(Kp);
+    for (int k = 0; k < el.num_hinges; ++k) m[el.hinge[k]] += Kp(k);
   }
-  if (!hess) return;
-  // d2/dx2 (1/2 psi^T K psi) = dpsi K dpsi^T + sum_i (K psi)_i d2psi_i,
-  // d2psi_i = d2ps_i grad theta_i grad theta_i^T + dps_i hess theta_i.
-  *hess = (*dpsi) * el.K * dpsi->transpose();
-  const Eigen::Vector3d m = el.K * psi;
-  for (int i = 0; i < 3; ++i) {
-    if (!active[i]) continue;
-    const double w1 = m(i) * dps[i], w2 = m(i) * d2ps[i];
-    for (int k = 0; k < 4; ++k)
-      for (int l = 0; l < 4; ++l)
-        hess->block<3, 3>(3 * slots[i][k], 3 * slots[i][l]) +=
-            w1 * hesss[i].block<3, 3>(3 * k, 3 * l) +
-            w2 * grads[i].segment<3>(3 * k) * grads[i].segment<3>(3 * l).transpose();
-  }
+  return E;
 }
 
 double BendingEnergy::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_x(x);
+  std::vector<HingeState> hs;
+  eval_hinges(x.data(), false, hs);
   double E = 0.0;
-  Eigen::Vector3d psi;
-  for (size_t f = 0; f < elements_.size(); ++f) {
-    const Element& el = elements_[f];
-    element_psi(el, static_cast<int>(f), x.data(), psi, nullptr, nullptr);
+  Vec9 psi;
+  for (const Element& el : elements_) {
+    gather_psi(el, hs, psi);
     E += 0.5 * psi.dot(el.K * psi);
   }
   return E;
@@ -398,51 +503,75 @@ void BendingEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (grad.size() != x.size())
     throw InvalidInput("bending energy", {Violation{"grad", std::to_string(grad.size()) + " entries",
                                                     "must match x (" + std::to_string(x.size()) + ")"}});
-  Eigen::Vector3d psi;
-  Eigen::Matrix<double, 18, 3> dpsi;
-  for (size_t f = 0; f < elements_.size(); ++f) {
-    const Element& el = elements_[f];
-    element_psi(el, static_cast<int>(f), x.data(), psi, &dpsi, nullptr);
-    const Vec18 g = dpsi * (el.K * psi);
-    for (int s = 0; s < 6; ++s)
-      if (el.node[s] >= 0) grad.segment<3>(3 * el.node[s]) += g.segment<3>(3 * s);
+  std::vector<HingeState> hs;
+  eval_hinges(x.data(), true, hs);
+  std::vector<double> m;
+  moments(hs, m);
+  for (int e : interior_) {
+    const double w = m[e] * hs[e].dps;
+    for (int k = 0; k < 4; ++k)
+      grad.segment<3>(3 * hinges_[e].node[k]) += w * hs[e].grad.segment<3>(3 * k);
   }
 }
 
 void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
                                 bool project_psd) const {
   check_x(x);
-  Eigen::Vector3d psi;
-  Eigen::Matrix<double, 18, 3> dpsi;
-  Mat18 H;
-  Eigen::SelfAdjointEigenSolver<Mat18> eig;
-  hess.reserve(hess.size() + elements_.size() * 18 * 18);
-  for (size_t f = 0; f < elements_.size(); ++f) {
-    const Element& el = elements_[f];
-    element_psi(el, static_cast<int>(f), x.data(), psi, &dpsi, &H);
-    if (project_psd) {
-      eig.compute(H);
-      const Eigen::Matrix<double, 18, 1> lam = eig.eigenvalues().cwiseMax(0.0);
-      H = eig.eigenvectors() * lam.asDiagonal() * eig.eigenvectors().transpose();
+  std::vector<HingeState> hs;
+  eval_hinges(x.data(), true, hs);
+  std::vector<double> m;
+  if (!project_psd) moments(hs, m);
+  Eigen::Matrix<double, 36, 9> J;
+  Mat36 H;
+  Vec12 gth;
+  Mat12 hth;
+  size_t total = 0;
+  for (const Element& el : elements_) total += 9 * el.num_nodes * el.num_nodes;
+  hess.reserve(hess.size() + total);
+  for (const Element& el : elements_) {
+    const int nn = el.num_nodes;
+    J.setZero();
+    for (int k = 0; k < el.num_hinges; ++k) {
+      const HingeState& s = hs[el.hinge[k]];
+      for (int q = 0; q < 4; ++q)
+        J.block<3, 1>(3 * el.slot[k][q], k) = s.dps * s.grad.segment<3>(3 * q);
     }
-    for (int s = 0; s < 6; ++s) {
-      if (el.node[s] < 0) continue;
-      for (int t = 0; t < 6; ++t) {
-        if (el.node[t] < 0) continue;
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j)
-            hess.emplace_back(3 * el.node[s] + i, 3 * el.node[t] + j, H(3 * s + i, 3 * t + j));
+    H.topLeftCorner(3 * nn, 3 * nn).noalias() =
+        J.topRows(3 * nn) * el.K * J.topRows(3 * nn).transpose();
+    if (!project_psd) {
+      // + m_e d2psi_e/dx2 = m_e (d2ps grad grad^T + dps hess theta) for the owned hinges.
+      for (int o = 0; o < el.num_owned; ++o) {
+        const int k = el.owned[o], e = el.hinge[k];
+        const Hinge& h = hinges_[e];
+        const HingeState& s = hs[e];
+        Vector3d p[4];
+        for (int q = 0; q < 4; ++q) p[q] = Eigen::Map<const Vector3d>(x.data() + 3 * h.node[q]);
+        double theta;
+        hinge_angle(p[0], p[1], p[2], p[3], &theta, &gth, &hth);  // succeeded in eval_hinges
+        const double w1 = m[e] * s.dps, w2 = m[e] * s.d2ps;
+        for (int q = 0; q < 4; ++q)
+          for (int r = 0; r < 4; ++r)
+            H.block<3, 3>(3 * el.slot[k][q], 3 * el.slot[k][r]) +=
+                w1 * hth.block<3, 3>(3 * q, 3 * r) +
+                w2 * gth.segment<3>(3 * q) * gth.segment<3>(3 * r).transpose();
       }
     }
+    for (int a = 0; a < nn; ++a)
+      for (int b = 0; b < nn; ++b)
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j)
+            hess.emplace_back(3 * el.node[a] + i, 3 * el.node[b] + j, H(3 * a + i, 3 * b + j));
   }
 }
 
 Eigen::MatrixX3d BendingEnergy::curvatures(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_x(x);
+  std::vector<HingeState> hs;
+  eval_hinges(x.data(), false, hs);
   Eigen::MatrixX3d k(elements_.size(), 3);
-  Eigen::Vector3d psi;
+  Vec9 psi;
   for (size_t f = 0; f < elements_.size(); ++f) {
-    element_psi(elements_[f], static_cast<int>(f), x.data(), psi, nullptr, nullptr);
+    gather_psi(elements_[f], hs, psi);
     k.row(f) = (elements_[f].L * psi).transpose();
   }
   return k;

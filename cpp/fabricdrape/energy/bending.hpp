@@ -2,11 +2,14 @@
 // (seed paper Wu, Au & Yuen 2003, eq. 1; tensor C_B of eq. 8, docs/fabric-model.md), with
 // kappa the change of the second fundamental form in each triangle's warp/weft frame.
 //
-// The discrete second fundamental form of each triangle comes from a quadratic patch through
-// the triangle and the three nodes opposite its edges (Phaal & Calladine 1992; Onate & Zarate
-// 2000), with the out-of-plane heights of those nodes written through the exact hinge
-// (dihedral) angles. Exact for quadratic surfaces on any mesh. Formula, hinge function,
-// free-edge rule and why not the averaged mid-edge operator: see bending.cpp.
+// Each triangle's curvature is the discrete divergence theorem over the triangle,
+// kappa_f = 1/A_f sum_edges l_i sigma_i nu_i nu_i^T (Onate & Zarate 2000, BST), with the
+// normal slope sigma_i at each edge midpoint taken as the average of the two six-node
+// quadratic patches (Phaal & Calladine 1992) of the triangles sharing the edge, written
+// through the exact hinge (dihedral) angles. Exact for quadratic surfaces on any mesh AND
+// conservative (single-valued edge slopes), which removes the checkerboard mode that the
+// plain patch curvature has on alternating-diagonal meshes. Formulas, the mode, the hinge
+// function and the free-edge rule: see bending.cpp.
 #pragma once
 
 #include <Eigen/Core>
@@ -51,38 +54,71 @@ class BendingEnergy : public EnergyTerm {
   /// Adds dE/dx (3*#V, N) to `grad`. Same errors as value().
   void add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
                     Eigen::Ref<Eigen::VectorXd> grad) const override;
-  /// Appends the exact d2E/dx2 (N/m) as triplets: one 18x18 block per triangle (its 3
-  /// corners and up to 3 opposite neighbour nodes). With `project_psd`, each block's
-  /// eigenvalues are clamped at 0 first. Same errors as value().
+  /// Appends d2E/dx2 (N/m) as triplets: one block of up to 36x36 per triangle (its stencil
+  /// of up to 12 nodes: corners, the 3 nodes across its edges and the 6 nodes across its
+  /// neighbours' other edges). Without `project_psd` the Hessian is exact. With
+  /// `project_psd` it is the Gauss-Newton part J^T K J (J = d psi / dx of the element's
+  /// hinges, K = A L^T C_B L >= 0), positive semi-definite by construction and much cheaper
+  /// than an eigen-projection; it drops the term sum_e (dE/dpsi_e) d2 psi_e / dx2, which
+  /// vanishes at the flat state. Same errors as value().
   void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
                    bool project_psd) const override;
 
   /// Per-triangle curvature change [k11, k22, 2 k12] in the warp/weft frame, #F x 3, 1/m.
   /// Sign: positive k11 when the surface bends towards the triangle normal
-  /// (x1 - x0) x (x2 - x0) along the warp. On a free-edge triangle the unconstrained mode
-  /// is the energy-minimising one (bending.cpp). Same errors as value().
+  /// (x1 - x0) x (x2 - x0) along the warp. On a free-edge triangle the slope across the free
+  /// edge minimises the element energy (no normal moment across it, bending.cpp). Same
+  /// errors as value().
   Eigen::MatrixX3d curvatures(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
   HingeFunction hinge_function() const { return hinge_; }
 
  private:
-  // Per-triangle element data, fixed size.
-  struct Element {
-    int node[6];            // 3 corners, then the node opposite edge i (or -1: boundary)
-    Eigen::Matrix3d L;      // psi (3) -> kappa Voigt (3), 1/m: G Bmat^-1 diag(2 hbar)
-    Eigen::Matrix3d K;      // A * L^T C_B L, J: E_f = 1/2 psi^T K psi
-  };
-  using Vec18 = Eigen::Matrix<double, 18, 1>;
-  using Mat18 = Eigen::Matrix<double, 18, 18>;
+  static constexpr int kMaxNodes = 12;   // element stencil: nodes
+  static constexpr int kMaxHinges = 9;   // element stencil: interior edges (hinges)
+  using Vec9 = Eigen::Matrix<double, 9, 1>;
+  using Mat9 = Eigen::Matrix<double, 9, 9>;
+  using Mat3x9 = Eigen::Matrix<double, 3, 9>;
+  using Vec36 = Eigen::Matrix<double, 36, 1>;
+  using Mat36 = Eigen::Matrix<double, 36, 36>;
+  using Vec12 = Eigen::Matrix<double, 12, 1>;
+  using Mat12 = Eigen::Matrix<double, 12, 12>;
 
-  // psi_i = g(theta_i / 2) of the three edges of element f. With `dpsi`, also dpsi_i/dx in
-  // the element's 18 local dofs (column i). With `hess` (needs `dpsi`), the exact element
-  // Hessian d2/dx2 of 1/2 psi^T K psi.
-  void element_psi(const Element& e, int f, const double* x, Eigen::Vector3d& psi,
-                   Eigen::Matrix<double, 18, 3>* dpsi, Mat18* hess) const;
+  // An interior edge: nodes (a, b) of the edge, c opposite in its first triangle, d opposite
+  // in the second; psi = g(theta / 2) with theta the dihedral angle, positive when d lies on
+  // the normal side of triangle (a, b, c).
+  struct Hinge {
+    int node[4];
+    int tri[2];
+  };
+  // Per-triangle element data, fixed size; unused slots are -1 (nodes, hinges) or 0 (L, K).
+  struct Element {
+    int node[kMaxNodes];       // global node of each local node slot
+    int hinge[kMaxHinges];     // global hinge (edge) index of each local hinge column
+    int slot[kMaxHinges][4];   // local node slots of each local hinge's (a, b, c, d)
+    int num_nodes = 0, num_hinges = 0;
+    int owned[3];              // local hinge columns whose d2 psi term this element adds
+    int num_owned = 0;
+    Mat3x9 L;                  // psi (local hinges) -> kappa Voigt, 1/m
+    Mat9 K;                    // A * L^T C_B L, J: E_f = 1/2 psi^T K psi
+  };
+  // Per-call hinge values: psi, dpsi/dtheta, d2psi/dtheta2 and dtheta/dx (a, b, c, d).
+  struct HingeState {
+    double psi = 0, dps = 0, d2ps = 0;
+    Vec12 grad = Vec12::Zero();
+  };
+
+  // Fills psi (and with `grad`, dps, d2ps, dtheta/dx) of every hinge; throws SimulationError
+  // on a collapsed or non-finite hinge.
+  void eval_hinges(const double* x, bool grad, std::vector<HingeState>& hs) const;
+  void gather_psi(const Element& e, const std::vector<HingeState>& hs, Vec9& psi) const;
+  // m_e = dE/dpsi_e summed over the elements, #hinges.
+  double moments(const std::vector<HingeState>& hs, std::vector<double>& m) const;
   void check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
   int num_nodes_;
+  std::vector<Hinge> hinges_;  // indexed by mesh edge; boundary edges have node[0] = -1
+  std::vector<int> interior_;  // indices of the interior edges (real hinges)
   std::vector<Element> elements_;
   HingeFunction hinge_;
 };
