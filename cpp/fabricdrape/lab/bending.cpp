@@ -21,7 +21,8 @@ BendingTestResult bending_test(const Fabric& fabric, double grain_angle_rad,
     v.add("rotation", format_number(o.rotation), "must be in (0, 0.1] rad");
   v.throw_if_any();
 
-  const Specimen sp(fabric, o.length_m, o.width_m, o.nx, o.ny, grain_angle_rad);
+  const Specimen sp(fabric, o.length_m, o.width_m, o.nx, o.ny, grain_angle_rad,
+                   o.alternating_diagonals);
   const int nx = o.nx, ny = o.ny, im = nx / 2, jm = ny / 2;
   const double h = sp.dx_m();
   const double M = fabric.C_bending()(0, 0) * o.rotation / o.length_m;  // N*m/m

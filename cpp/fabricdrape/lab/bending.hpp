@@ -16,6 +16,9 @@ struct BendingTestOptions {
   /// End rotation aimed at, rad: the applied moment is C_B(0,0) * rotation / length (a
   /// load scale only). Small, so that the test stays linear (0 < rotation <= 0.1).
   double rotation = 1e-3;
+  /// make_rectangle's alternating-diagonal mesh (true) or every quad split along the same
+  /// diagonal (false).
+  bool alternating_diagonals = true;
 };
 
 /// Result of the bending test.

@@ -32,7 +32,8 @@ CantileverResult cantilever_test(const Fabric& fabric, double overhang_m,
   const double h = overhang_m / (o.n_length + 0.5);
   const double width = o.width_m > 0.0 ? o.width_m : overhang_m / 5.0;
   const int nx = o.n_length + 3, ny = o.n_width + 1;
-  const Specimen sp(fabric, (nx - 1) * h, width, nx, ny, grain_angle_rad);
+  const Specimen sp(fabric, (nx - 1) * h, width, nx, ny, grain_angle_rad,
+                   o.alternating_diagonals);
   const GravityEnergy gravity(sp.mesh().lumped_masses_kg({fabric.moduli().rho}),
                               Eigen::Vector3d(0.0, -o.g_m_s2, 0.0));
   const double x_clamp = 1.5 * h;  // rest X of the clamp line (rows 0, 1, 2 are fixed)

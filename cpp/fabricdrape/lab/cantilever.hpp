@@ -17,6 +17,9 @@ struct CantileverOptions {
   /// w = rho g L^3 / min(C_B11, C_B22), doubled (up to 3 times) if a step fails.
   int load_steps = 0;
   double g_m_s2 = kStandardGravity_m_s2;  ///< gravity, m/s^2 (> 0), acting along world -Y
+  /// make_rectangle's alternating-diagonal mesh (true) or every quad split along the same
+  /// diagonal (false).
+  bool alternating_diagonals = true;
 };
 
 /// Result of the cantilever.

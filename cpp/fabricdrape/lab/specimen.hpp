@@ -23,10 +23,10 @@ class Specimen {
  public:
   /// `length_m` x `width_m` rectangle with nx x ny nodes; the warp makes `grain_angle_rad`
   /// with the specimen's length (make_rectangle). Throws InvalidInput on bad sizes.
-  /// `alternating_diagonals`: make_rectangle's mesh (true) or the same rectangle with every
-  /// quad split along the same diagonal (false).
+  /// `alternating_diagonals`: make_rectangle's mesh (true, the default mesh of every drape)
+  /// or the same rectangle with every quad split along the same diagonal (false).
   Specimen(const Fabric& fabric, double length_m, double width_m, int nx, int ny,
-           double grain_angle_rad, bool alternating_diagonals = false);
+           double grain_angle_rad, bool alternating_diagonals = true);
 
   const ClothMesh& mesh() const { return mesh_; }
   const MembraneEnergy& membrane() const { return *membrane_; }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "fabricdrape/common/error.hpp"
 #include "lab/lab_fabrics.hpp"
@@ -19,17 +20,24 @@ TEST(LabCantilever, ElasticaReferenceIsSane) {
   EXPECT_NEAR(std::atan2(d, r) / kDeg, 41.5, 0.05);
 }
 
-TEST(LabCantilever, TipDropMatchesElasticaFromW0p1To50) {
+TEST(LabCantilever, TipDropMatchesElasticaFromW0p1To50OnBothMeshes) {
+  // The old patch curvature sagged 8x too much on the alternating mesh.
   const Fabric f = reciprocal_cotton1();
   const auto& m = f.moduli();
-  for (double w : {0.1, 1.0, 3.0, 8.0, 20.0, 50.0}) {
-    const double L = std::cbrt(w * m.H1 / (m.rho * kStandardGravity_m_s2));
-    const CantileverResult c = cantilever_test(f, L, 0.0);  // 40 x 4 elements
-    const auto [drop, reach] = elastica_tip(w);
-    EXPECT_NEAR(c.tip_drop_m / L / drop, 1.0, 0.03) << "w = " << w;
-    EXPECT_NEAR(c.tip_drop_m / L / drop, 1.0, 0.003) << "w = " << w;  // measured < 0.1 %
-    EXPECT_NEAR(c.tip_reach_m / L, reach, 0.003) << "w = " << w;
-  }
+  for (bool alternating : {true, false})
+    for (double w : {0.1, 1.0, 3.0, 8.0, 20.0, 50.0}) {
+      const double L = std::cbrt(w * m.H1 / (m.rho * kStandardGravity_m_s2));
+      CantileverOptions o;  // 40 x 4 elements
+      o.alternating_diagonals = alternating;
+      const CantileverResult c = cantilever_test(f, L, 0.0, o);
+      const auto [drop, reach] = elastica_tip(w);
+      std::printf("cantilever %s w = %4.1f: drop/L %.5f, elastica %.5f, rel err %+.5f\n",
+                  alternating ? "alternating" : "same-diag  ", w, c.tip_drop_m / L, drop,
+                  c.tip_drop_m / L / drop - 1);
+      EXPECT_NEAR(c.tip_drop_m / L / drop, 1.0, 0.03) << "w = " << w;
+      EXPECT_NEAR(c.tip_drop_m / L / drop, 1.0, 0.005) << "w = " << w;  // measured < 0.3 %
+      EXPECT_NEAR(c.tip_reach_m / L, reach, 0.003) << "w = " << w;
+    }
 }
 
 TEST(LabCantilever, RefusesBadArguments) {
