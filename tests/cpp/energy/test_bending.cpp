@@ -107,6 +107,44 @@ ClothMesh same_diagonal_rectangle(double sx, double sy, int nx, int ny) {
   return ClothMesh(nx * ny, F, rest, std::vector<int>(nf, 0), {Panel{"same-diagonal", 0.0}}, uv);
 }
 
+// An unstructured n x n mesh on [0, L]^2: interior nodes jittered by up to +-`jitter` of the
+// spacing, each quad split along a random diagonal; material frame at `grain`.
+ClothMesh jittered_mesh(double L, int n, double jitter, double grain, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::MatrixX2d uv(n * n, 2);
+  const double d = L / (n - 1);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const bool inner = i > 0 && i < n - 1 && j > 0 && j < n - 1;
+      uv.row(j * n + i) << i * d + (inner ? jitter * d * u(rng) : 0.0),
+          j * d + (inner ? jitter * d * u(rng) : 0.0);
+    }
+  Eigen::MatrixX3i F(2 * (n - 1) * (n - 1), 3);
+  int f = 0;
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const int a = j * n + i, b = a + 1, c = a + n, dd = c + 1;
+      if (u(rng) > 0.0) {
+        F.row(f++) << a, b, dd;
+        F.row(f++) << a, dd, c;
+      } else {
+        F.row(f++) << a, b, c;
+        F.row(f++) << b, dd, c;
+      }
+    }
+  const double cs = std::cos(grain), sn = std::sin(grain);
+  ClothMesh::Corners rest(F.rows(), 6);
+  for (int t = 0; t < F.rows(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d p = uv.row(F(t, k));
+      rest(t, 2 * k) = cs * p.x() + sn * p.y();
+      rest(t, 2 * k + 1) = -sn * p.x() + cs * p.y();
+    }
+  const int nf = static_cast<int>(F.rows());
+  return ClothMesh(n * n, F, rest, std::vector<int>(nf, 0), {Panel{"jittered", grain}}, uv);
+}
+
 // Maps the pattern plane isometrically onto a cylinder of radius R whose axis lies along
 // pattern direction beta (through the sheet centre); the sheet bends towards +z, the side of
 // its normal.
@@ -221,6 +259,38 @@ TEST(BendingEnergy, FiniteDifferencesNearDegenerateAndBoundary) {
   expect_fd_match(E2, random_curved_state(two, 0.003, 0.001, 5), 0.03, 1e-6, "two triangles");
 }
 
+TEST(BendingEnergy, FiniteDifferencesUnstructuredValence3AndSeam) {
+  // (i) A jittered mesh with random diagonals. (ii) A triangle split at its centroid (an
+  // interior node of valence 3: two neighbours of a triangle share an edge, so one hinge
+  // enters the stencil twice) with one more triangle on each outer edge; the outer three are
+  // a second panel with another grain (a seam: only scalar slopes cross it).
+  for (HingeFunction hf : kAllHinges) {
+    const ClothMesh mesh = jittered_mesh(0.05, 5, 0.3, 0.4, 21);
+    const BendingEnergy E(mesh, {cotton1_C_B()}, hf);
+    expect_fd_match(E, random_curved_state(mesh, 0.004, 0.001, 13), 0.05, 1e-6, "jittered");
+  }
+  Eigen::MatrixX2d uv(7, 2);
+  uv << 0, 0, 0.03, 0, 0.012, 0.025, 0.014, 0.008, 0.018, -0.02, 0.03, 0.024, -0.012, 0.018;
+  Eigen::MatrixX3i F(6, 3);
+  F << 0, 1, 3, 1, 2, 3, 2, 0, 3, 0, 4, 1, 1, 5, 2, 2, 6, 0;
+  const double g2 = 0.9;
+  ClothMesh::Corners rest(6, 6);
+  for (int t = 0; t < 6; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector2d p = uv.row(F(t, k));
+      const double g = t < 3 ? 0.0 : g2;
+      rest(t, 2 * k) = std::cos(g) * p.x() + std::sin(g) * p.y();
+      rest(t, 2 * k + 1) = -std::sin(g) * p.x() + std::cos(g) * p.y();
+    }
+  const ClothMesh fan(7, F, rest, {0, 0, 0, 1, 1, 1}, {Panel{"in", 0.0}, Panel{"out", g2}}, uv);
+  Eigen::Matrix3d C2 = cotton1_C_B();
+  C2(2, 2) *= 3.0;
+  for (HingeFunction hf : kAllHinges) {
+    const BendingEnergy E(fan, {cotton1_C_B(), C2}, hf);
+    expect_fd_match(E, random_curved_state(fan, 0.004, 0.001, 17), 0.03, 1e-6, "valence 3");
+  }
+}
+
 TEST(BendingEnergy, PsdProjectionGivesPsdBlocks) {
   const ClothMesh mesh = make_rectangle(0.1, 0.1, 5, 5, 0.6);
   const BendingEnergy E(mesh, {cotton1_C_B()}, HingeFunction::kSin);
@@ -230,6 +300,23 @@ TEST(BendingEnergy, PsdProjectionGivesPsdBlocks) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eh(H), ep(Hp);
   EXPECT_LT(eh.eigenvalues().minCoeff(), -1e-9 * eh.eigenvalues().maxCoeff());  // not convex
   EXPECT_GT(ep.eigenvalues().minCoeff(), -1e-10 * ep.eigenvalues().maxCoeff());
+}
+
+TEST(BendingEnergy, GaussNewtonHessianIsPsdAndExactWhereMomentsVanish) {
+  // project_psd gives J^T K J: PSD by construction; equal to the exact Hessian at a flat
+  // (stretched) state, where every psi and hence every dE/dpsi is 0; close to it for a gentle
+  // bend (the dropped term is O(moment * theta)).
+  const ClothMesh mesh = make_rectangle(0.1, 0.1, 6, 6, 0.6);
+  const BendingEnergy E(mesh, {cotton1_C_B()});
+  const Eigen::VectorXd xf = random_curved_state(mesh, 0.0, 0.003, 3);
+  const Eigen::MatrixXd Hf = dense_hessian(E, xf, false), Gf = dense_hessian(E, xf, true);
+  EXPECT_LE((Hf - Gf).norm(), 1e-12 * Hf.norm());
+  const Eigen::VectorXd xc = on_cylinder(mesh, 0.5, 0.3);  // dihedrals ~0.04
+  const Eigen::MatrixXd H = dense_hessian(E, xc, false), G = dense_hessian(E, xc, true);
+  EXPECT_LE((H - G).norm(), 0.05 * H.norm());
+  EXPECT_GT((H - G).norm(), 1e-6 * H.norm());  // really the Gauss-Newton part, not exact
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(G);
+  EXPECT_GT(es.eigenvalues().minCoeff(), -1e-10 * es.eigenvalues().maxCoeff());
 }
 
 TEST(BendingEnergy, CoincidentPointsThrowInsteadOfNaN) {
@@ -422,6 +509,95 @@ TEST(BendingEnergy, CurvatureSignFollowsTheNormal) {
   EXPECT_NEAR(k(centre, 1), 0.0, 0.2);
   for (int i = 0; i < mesh.num_nodes(); ++i) x(3 * i + 2) *= -1.0;  // bend away from normal
   EXPECT_NEAR(E.curvatures(x)(centre, 0), -10.0, 0.2);
+}
+
+// The spurious-mode diagnosis as a test. Flat state, out-of-plane block of the Hessian (the
+// linearised plate): hold the four outer node rings on a quadratic surface w and let the
+// interior relax. A consistent and conservative operator keeps w exactly (w is a discrete
+// equilibrium: interior forces 0, energy ratio 1). Four rings, because the free-edge rules
+// are not exact for quadratics and reach three rings in (rows 0-1 of triangles, stencil of
+// two rings); on the regular meshes two rings already pass (measured). The former patch
+// curvature failed on make_rectangle's alternating mesh (two rings held, 13 x 13): interior
+// forces 25 % of the force scale, energy ratio 0.67 (x^2), 0.77 (y^2), the checkerboard-twist
+// fluctuation relaxing the bend.
+TEST(BendingEnergy, QuadraticSurfacesAreDiscreteEquilibriaOnAnyMesh) {
+  const double L = 0.14;
+  const int n = 15, ring = 4;
+  const ClothMesh meshes[] = {make_rectangle(L, L, n, n, 0.0), same_diagonal_rectangle(L, L, n, n),
+                              make_rectangle(L, L, n, n, 0.7), jittered_mesh(L, n, 0.3, 0.2, 5)};
+  const char* names[] = {"alternating", "same-diagonal", "alternating grain 0.7", "jittered"};
+  for (int mi = 0; mi < 4; ++mi) {
+    const ClothMesh& mesh = meshes[mi];
+    const BendingEnergy E(mesh, {cotton1_C_B()});
+    const Eigen::MatrixXd H = dense_hessian(E, flat_state(mesh), false);
+    const int nv = mesh.num_nodes();
+    Eigen::MatrixXd Hz(nv, nv);
+    for (int a = 0; a < nv; ++a)
+      for (int b = 0; b < nv; ++b) Hz(a, b) = H(3 * a + 2, 3 * b + 2);
+    std::vector<int> in, out;
+    for (int v = 0; v < nv; ++v) {
+      const int i = v % n, j = v / n;
+      (i >= ring && i < n - ring && j >= ring && j < n - ring ? in : out).push_back(v);
+    }
+    Eigen::MatrixXd Hii(in.size(), in.size()), Hio(in.size(), out.size());
+    for (size_t a = 0; a < in.size(); ++a) {
+      for (size_t b = 0; b < in.size(); ++b) Hii(a, b) = Hz(in[a], in[b]);
+      for (size_t b = 0; b < out.size(); ++b) Hio(a, b) = Hz(in[a], out[b]);
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(Hii);
+    for (int q = 0; q < 3; ++q) {
+      Eigen::VectorXd w(nv);
+      for (int v = 0; v < nv; ++v) {
+        const double px = mesh.pattern_uv_m()(v, 0) - L / 2, py = mesh.pattern_uv_m()(v, 1) - L / 2;
+        w(v) = q == 0 ? 0.5 * px * px : q == 1 ? 0.5 * py * py : px * py;
+      }
+      Eigen::VectorXd wo(out.size());
+      for (size_t b = 0; b < out.size(); ++b) wo(b) = w(out[b]);
+      const Eigen::VectorXd wi = ldlt.solve(-Hio * wo);
+      Eigen::VectorXd wm = w;
+      for (size_t a = 0; a < in.size(); ++a) wm(in[a]) = wi(a);
+      const Eigen::VectorXd force = Hz * w;
+      double fmax = 0.0, scale = 0.0;
+      for (int v : in) fmax = std::max(fmax, std::abs(force(v)));
+      for (int v = 0; v < nv; ++v) scale = std::max(scale, std::abs(Hz(v, v)) * (w.cwiseAbs().maxCoeff()));
+      const double ratio = wm.dot(Hz * wm) / w.dot(Hz * w);
+      std::printf("quadratic %d on %s: relaxed/prescribed energy %.8f, interior force %.2e of "
+                  "scale\n", q, names[mi], ratio, fmax / scale);
+      EXPECT_GT(ratio, 1.0 - 1e-9) << names[mi] << " " << q;
+      EXPECT_LT(fmax, 1e-10 * scale) << names[mi] << " " << q;
+    }
+  }
+}
+
+TEST(BendingEnergy, CylinderAndSaddleOnJitteredMesh) {
+  // Exactness for quadratics on an unstructured mesh: interior triangles of a jittered,
+  // random-diagonal mesh see the analytic curvature of a cylinder and a saddle.
+  const Eigen::Matrix3d C = cotton1_C_B();
+  const double L = 0.2;
+  const ClothMesh mesh = jittered_mesh(L, 30, 0.3, 0.5, 9);
+  const BendingEnergy E(mesh, {C});
+  for (double phi_deg : {0.0, 45.0, 90.0}) {
+    const double phi = phi_deg * kPi / 180.0;
+    const Eigen::VectorXd x = on_cylinder(mesh, 0.1, 0.5 + phi);
+    double Ei, Ai;
+    interior_energy(mesh, E, C, x, &Ei, &Ai);
+    const double density = analytic_cylinder_energy(C, 1.0, 0.1, phi);
+    std::printf("jittered cylinder phi %2.0f: interior rel err %+.5f\n", phi_deg,
+                Ei / (density * Ai) - 1);
+    EXPECT_NEAR(Ei, density * Ai, 0.01 * density * Ai);
+  }
+  Eigen::VectorXd x = flat_state(mesh);
+  const double k = 0.5;
+  for (int i = 0; i < mesh.num_nodes(); ++i)
+    x(3 * i + 2) = k * (x(3 * i) - L / 2) * (x(3 * i + 1) - L / 2);
+  Eigen::Matrix2d Kp;
+  Kp << 0, k, k, 0;
+  const Eigen::Vector3d kv = material_voigt(Kp, 0.5);
+  double Ei, Ai;
+  interior_energy(mesh, E, C, x, &Ei, &Ai);
+  const double density = 0.5 * kv.dot(C * kv);
+  std::printf("jittered saddle: interior rel err %+.5f\n", Ei / (density * Ai) - 1);
+  EXPECT_NEAR(Ei, density * Ai, 0.02 * density * Ai);
 }
 
 TEST(BendingEnergy, TimingOn100x100) {
