@@ -88,12 +88,14 @@
 // Hessian. E = sum_f 1/2 psi_f^T K_f psi_f gives
 //   d2E/dx2 = sum_f J_f K_f J_f^T + sum_e m_e d2 psi_e/dx2,  m_e = sum_f (K_f psi_f)_e,
 //   J_f the 36 x 9 Jacobian of the element's hinges. The second sum is added to the block of
-//   the hinge's first triangle (its four nodes lie in that stencil), so each triangle emits
-//   one block. project_psd keeps the first sum only (Gauss-Newton, PSD since K_f >= 0).
+//   the hinge's first triangle (its four nodes lie in that stencil). The element blocks are
+//   summed into a fixed 3x3-block pattern and emitted once per node pair. project_psd keeps
+//   the first sum only (Gauss-Newton, PSD since every K_f >= 0): no eigen-decomposition.
 #include "fabricdrape/energy/bending.hpp"
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -426,6 +428,32 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
     for (int i = 0; i < 3; ++i)
       if (own[i] >= 0 && hinges_[TE(f, i)].tri[0] == f) el.owned[el.num_owned++] = own[i];
   }
+
+  // Block pattern: the sorted, unique column nodes of every row node.
+  std::vector<std::vector<int>> cols(num_nodes_);
+  for (const Element& el : elements_)
+    for (int a = 0; a < el.num_nodes; ++a)
+      for (int b = 0; b < el.num_nodes; ++b) cols[el.node[a]].push_back(el.node[b]);
+  std::vector<int> offset(num_nodes_ + 1, 0);
+  for (int r = 0; r < num_nodes_; ++r) {
+    std::sort(cols[r].begin(), cols[r].end());
+    cols[r].erase(std::unique(cols[r].begin(), cols[r].end()), cols[r].end());
+    offset[r + 1] = offset[r] + static_cast<int>(cols[r].size());
+    for (int c : cols[r]) {
+      block_row_.push_back(r);
+      block_col_.push_back(c);
+    }
+  }
+  for (Element& el : elements_) {
+    std::fill(el.block, el.block + kMaxNodes * kMaxNodes, -1);
+    for (int a = 0; a < el.num_nodes; ++a)
+      for (int b = 0; b < el.num_nodes; ++b) {
+        const std::vector<int>& row = cols[el.node[a]];
+        el.block[kMaxNodes * a + b] =
+            offset[el.node[a]] +
+            static_cast<int>(std::lower_bound(row.begin(), row.end(), el.node[b]) - row.begin());
+      }
+  }
 }
 
 void BendingEnergy::check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const {
@@ -525,9 +553,7 @@ void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Trip
   Mat36 H;
   Vec12 gth;
   Mat12 hth;
-  size_t total = 0;
-  for (const Element& el : elements_) total += 9 * el.num_nodes * el.num_nodes;
-  hess.reserve(hess.size() + total);
+  std::vector<double> acc(9 * block_row_.size(), 0.0);  // 3x3 blocks, column-major
   for (const Element& el : elements_) {
     const int nn = el.num_nodes;
     J.setZero();
@@ -558,10 +584,14 @@ void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Trip
     }
     for (int a = 0; a < nn; ++a)
       for (int b = 0; b < nn; ++b)
-        for (int i = 0; i < 3; ++i)
-          for (int j = 0; j < 3; ++j)
-            hess.emplace_back(3 * el.node[a] + i, 3 * el.node[b] + j, H(3 * a + i, 3 * b + j));
+        Eigen::Map<Matrix3d>(acc.data() + 9 * el.block[kMaxNodes * a + b]) +=
+            H.block<3, 3>(3 * a, 3 * b);
   }
+  hess.reserve(hess.size() + acc.size());
+  for (size_t k = 0; k < block_row_.size(); ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i)
+        hess.emplace_back(3 * block_row_[k] + i, 3 * block_col_[k] + j, acc[9 * k + 3 * j + i]);
 }
 
 Eigen::MatrixX3d BendingEnergy::curvatures(const Eigen::Ref<const Eigen::VectorXd>& x) const {

@@ -54,9 +54,10 @@ class BendingEnergy : public EnergyTerm {
   /// Adds dE/dx (3*#V, N) to `grad`. Same errors as value().
   void add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
                     Eigen::Ref<Eigen::VectorXd> grad) const override;
-  /// Appends d2E/dx2 (N/m) as triplets: one block of up to 36x36 per triangle (its stencil
-  /// of up to 12 nodes: corners, the 3 nodes across its edges and the 6 nodes across its
-  /// neighbours' other edges). Without `project_psd` the Hessian is exact. With
+  /// Appends d2E/dx2 (N/m) as triplets, one 3x3 block per coupled node pair (summed here
+  /// over the triangles; a triangle couples its stencil of up to 12 nodes: corners, the 3
+  /// nodes across its edges and the 6 nodes across its neighbours' other edges). The
+  /// pattern does not depend on x. Without `project_psd` the Hessian is exact. With
   /// `project_psd` it is the Gauss-Newton part J^T K J (J = d psi / dx of the element's
   /// hinges, K = A L^T C_B L >= 0), positive semi-definite by construction and much cheaper
   /// than an eigen-projection; it drops the term sum_e (dE/dpsi_e) d2 psi_e / dx2, which
@@ -99,13 +100,14 @@ class BendingEnergy : public EnergyTerm {
     int num_nodes = 0, num_hinges = 0;
     int owned[3];              // local hinge columns whose d2 psi term this element adds
     int num_owned = 0;
+    int block[kMaxNodes * kMaxNodes];  // node pair (a, b) -> index into the block pattern
     Mat3x9 L;                  // psi (local hinges) -> kappa Voigt, 1/m
     Mat9 K;                    // A * L^T C_B L, J: E_f = 1/2 psi^T K psi
   };
   // Per-call hinge values: psi, dpsi/dtheta, d2psi/dtheta2 and dtheta/dx (a, b, c, d).
   struct HingeState {
     double psi = 0, dps = 0, d2ps = 0;
-    Vec12 grad = Vec12::Zero();
+    Vec12 grad;  // set for interior edges when gradients are asked for
   };
 
   // Fills psi (and with `grad`, dps, d2ps, dtheta/dx) of every hinge; throws SimulationError
@@ -120,6 +122,10 @@ class BendingEnergy : public EnergyTerm {
   std::vector<Hinge> hinges_;  // indexed by mesh edge; boundary edges have node[0] = -1
   std::vector<int> interior_;  // indices of the interior edges (real hinges)
   std::vector<Element> elements_;
+  // Sparsity pattern of the Hessian in 3x3 node blocks (row node, column node): add_hessian
+  // sums the element blocks into it and emits each block once (6x fewer triplets than one
+  // 36x36 block per element).
+  std::vector<int> block_row_, block_col_;
   HingeFunction hinge_;
 };
 

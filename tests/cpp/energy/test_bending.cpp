@@ -626,9 +626,15 @@ TEST(BendingEnergy, TimingOn100x100) {
     th += std::chrono::duration<double>(t3 - t2).count();
     thp += std::chrono::duration<double>(t4 - t3).count();
   }
+  auto t5 = clock::now();
+  Eigen::SparseMatrix<double> S(x.size(), x.size());
+  S.setFromTriplets(t.begin(), t.end());
+  const double ts = std::chrono::duration<double>(clock::now() - t5).count();
+  // project_psd is the Gauss-Newton part (no eigen-decomposition): cheaper than the exact one.
   std::printf("100x100 (%d triangles): value %.2f ms, gradient %.2f ms, hessian %.2f ms, "
-              "hessian+PSD %.2f ms, %zu triplets\n",
+              "hessian+PSD (Gauss-Newton) %.2f ms, %zu triplets, setFromTriplets %.2f ms, "
+              "%ld nonzeros\n",
               mesh.num_triangles(), 1e3 * tv / reps, 1e3 * tg / reps, 1e3 * th / reps,
-              1e3 * thp / reps, t.size());
+              1e3 * thp / reps, t.size(), 1e3 * ts, static_cast<long>(S.nonZeros()));
   EXPECT_TRUE(std::isfinite(Ev));
 }
