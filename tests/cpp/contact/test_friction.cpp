@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/seed_fabrics.hpp"
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cmath>
@@ -237,16 +239,8 @@ TEST(Friction, NodeMovingWithTheObstacleFeelsNoFriction) {
 }
 
 TEST(Friction, ParametersFromFabricAndBadInput) {
-  FabricModuli fm;
-  fm.rho = 0.125;
-  fm.D1 = 3657;
-  fm.D2 = 3627;
-  fm.Ds = 36.8;
-  fm.nu1 = 0.096;
-  fm.nu2 = 0.096 * 3627 / 3657;
-  fm.H1 = 5.07e-6;
-  fm.H2 = 4.41e-6;
-  fm.Hs = 1.55e-6;
+  FabricModuli fm = test::seed_table1();
+  fm.nu2 = fm.nu1 * fm.D2 / fm.D1;  // reciprocal, so the tensor is exact
   EXPECT_EQ(friction_parameters_for(Fabric(fm)).mu, kDefaultFrictionCoefficient);
   fm.friction = 0.42;
   EXPECT_EQ(friction_parameters_for(Fabric(fm)).mu, 0.42);

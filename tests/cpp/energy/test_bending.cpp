@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/seed_fabrics.hpp"
+
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
@@ -22,21 +24,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Seed Table II "cotton 1" (H in uN*m -> N*m), bending Poisson ratios neglected (mu = 0)
 // as in the seed; nu2 made reciprocal so that the fabric validates.
-Eigen::Matrix3d cotton1_C_B() {
-  FabricModuli m;
-  m.rho = 0.218;
-  m.D1 = 3475;
-  m.D2 = 2865;
-  m.Ds = 191;
-  m.nu1 = 0.215;
-  m.nu2 = 0.215 * 2865.0 / 3475.0;
-  m.H1 = 87.7e-6;
-  m.H2 = 61.4e-6;
-  m.Hs = 11.42e-6;
-  m.mu1 = 0.0;
-  m.mu2 = 0.0;
-  return Fabric(m).C_bending();
-}
+Eigen::Matrix3d cotton1_C_B() { return Fabric(test::seed_cotton1_reciprocal()).C_bending(); }
 
 // Pattern coordinates placed flat in the z = 0 plane, packed.
 Eigen::VectorXd flat_state(const ClothMesh& mesh) {
