@@ -92,7 +92,10 @@ fi
 
 # --- What to run ------------------------------------------------------------------------------
 run_nightly() {  # skipped (not an empty pytest run) while no test is marked nightly
-  if "$PY" -m pytest -q --co -m nightly 2>/dev/null | grep -q "::"; then
+  # (collect into a variable: with pipefail, `pytest | grep -q` fails when grep exits early)
+  local collected
+  collected=$("$PY" -m pytest -q --co -m nightly 2>/dev/null || true)
+  if [[ "$collected" == *"::"* ]]; then
     "$PY" -m pytest -m nightly "$@"
   else
     say "no tests are marked nightly"
