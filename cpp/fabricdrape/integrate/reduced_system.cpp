@@ -43,21 +43,25 @@ ReducedSystem::ReducedSystem(const Eigen::VectorXd& masses_kg)
   chol_.cholmod().print = 0;
 }
 
-bool ReducedSystem::same_pattern_as_analysed() const {
-  if (!analysed_ || analysed_solver_ != solver_) return false;
+void ReducedSystem::update_pattern_id() {
   const Eigen::Index n = A_.cols();
-  if (static_cast<Eigen::Index>(outer_.size()) != n + 1) return false;
-  if (static_cast<Eigen::Index>(inner_.size()) != A_.nonZeros()) return false;
-  return std::equal(outer_.begin(), outer_.end(), A_.outerIndexPtr()) &&
-         std::equal(inner_.begin(), inner_.end(), A_.innerIndexPtr());
+  const bool same = static_cast<Eigen::Index>(outer_.size()) == n + 1 &&
+                    static_cast<Eigen::Index>(inner_.size()) == A_.nonZeros() &&
+                    std::equal(outer_.begin(), outer_.end(), A_.outerIndexPtr()) &&
+                    std::equal(inner_.begin(), inner_.end(), A_.innerIndexPtr());
+  if (same) return;
+  outer_.assign(A_.outerIndexPtr(), A_.outerIndexPtr() + n + 1);
+  inner_.assign(A_.innerIndexPtr(), A_.innerIndexPtr() + A_.nonZeros());
+  ++pattern_id_;
 }
 
-void ReducedSystem::remember_pattern() {
-  outer_.assign(A_.outerIndexPtr(), A_.outerIndexPtr() + A_.cols() + 1);
-  inner_.assign(A_.innerIndexPtr(), A_.innerIndexPtr() + A_.nonZeros());
-  analysed_ = true;
-  analysed_solver_ = solver_;
+// Each solver keeps its own symbolic analysis, tagged with the pattern it was made for, so
+// falling back from Cholesky to LDL^T (and back) never repeats an analysis.
+bool ReducedSystem::needs_analysis(Solver s) const {
+  return analysed_id_[static_cast<int>(s)] != pattern_id_;
 }
+
+void ReducedSystem::mark_analysed(Solver s) { analysed_id_[static_cast<int>(s)] = pattern_id_; }
 
 bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, double a,
                               double b, bool symmetric, IntegratorStats& stats) {
@@ -73,14 +77,15 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
   // semi-definite and C is too, the usual case with PSD-projected Hessians: several times
   // faster than a simplicial factorisation on cloth meshes), then LDL^T, then LU.
   solver_ = symmetric ? Solver::cholmod : Solver::lu;
+  update_pattern_id();
   bool ok = false;
   while (!ok) {
-    const bool same = same_pattern_as_analysed();
+    const bool same = !needs_analysis(solver_);
     if (solver_ == Solver::cholmod) {
       if (!same) {
         chol_.analyzePattern(A_);
         ++stats.symbolic_analyses;
-        remember_pattern();
+        mark_analysed(solver_);
       }
       chol_.factorize(A_);
       ++stats.factorizations;
@@ -91,7 +96,7 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
       if (!same) {
         ldlt_.analyzePattern(A_);
         ++stats.symbolic_analyses;
-        remember_pattern();
+        mark_analysed(solver_);
       }
       ldlt_.factorize(A_);
       ++stats.factorizations;
@@ -103,7 +108,7 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
       if (!same) {
         lu_.analyzePattern(A_);
         ++stats.symbolic_analyses;
-        remember_pattern();
+        mark_analysed(solver_);
       }
       lu_.factorize(A_);
       ++stats.factorizations;

@@ -44,18 +44,19 @@ class ReducedSystem {
              IntegratorStats& stats);
 
  private:
-  bool same_pattern_as_analysed() const;
-  void remember_pattern();
+  enum class Solver { cholmod = 0, ldlt = 1, lu = 2 };
+  void update_pattern_id();
+  bool needs_analysis(Solver s) const;
+  void mark_analysed(Solver s);
 
   SparseMatrixD M_;  // diag(masses), stored as a sparse matrix to add to C and K
   SparseMatrixD A_;
-  enum class Solver { cholmod, ldlt, lu };
   Eigen::CholmodSupernodalLLT<SparseMatrixD, Eigen::Lower> chol_;
   Eigen::SimplicialLDLT<SparseMatrixD> ldlt_;
   Eigen::SparseLU<SparseMatrixD> lu_;
   Solver solver_ = Solver::lu;
-  bool analysed_ = false;
-  Solver analysed_solver_ = Solver::lu;
+  long pattern_id_ = 0;                    // bumped whenever the pattern of A changes
+  long analysed_id_[3] = {-1, -1, -1};     // pattern each solver's analysis was made for
   std::vector<SparseMatrixD::StorageIndex> outer_, inner_;
   Eigen::VectorXd z_tmp_;
 };
