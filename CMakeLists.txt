@@ -99,5 +99,8 @@ if(FABRICDRAPE_TESTS)
   target_include_directories(fabricdrape_tests PRIVATE tests/cpp)
   target_link_libraries(fabricdrape_tests PRIVATE fabricdrape_core GTest::gtest GTest::gtest_main)
   include(GoogleTest)
-  gtest_discover_tests(fabricdrape_tests DISCOVERY_TIMEOUT 60)
+  # Single-threaded OpenBLAS under CHOLMOD, as the Python package sets it (see
+  # py/fabricdrape/__init__.py): its thread pool is much slower on a busy 2-core machine.
+  gtest_discover_tests(fabricdrape_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endif()

@@ -9,9 +9,17 @@ The fabric is an orthotropic shell described by what a textile lab measures (Wu,
     695.8
 """
 
-from . import fabrics
-from .errors import InvalidInputError, SimulationError
-from .fabric import Fabric
+import os as _os
+
+# The Newton matrices are factorised by CHOLMOD on the system BLAS. OpenBLAS's thread pool
+# made those factorisations 24x slower on a busy 2-core machine (15 s instead of 0.6 s for
+# 33 factorisations of a 25 x 25 cloth), so unless the user chose otherwise it runs
+# single-threaded. It must be set before the native core (and with it OpenBLAS) is loaded.
+_os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from . import fabrics  # noqa: E402
+from .errors import InvalidInputError, SimulationError  # noqa: E402
+from .fabric import Fabric  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["Fabric", "fabrics", "InvalidInputError", "SimulationError", "__version__"]
