@@ -37,7 +37,8 @@ void define_cloth_mesh(py::module_& m) {
 
   m.def("make_rectangle", &make_rectangle, py::arg("size_x_m"), py::arg("size_y_m"),
         py::arg("nx"), py::arg("ny"), py::arg("grain_angle_rad") = 0.0,
-        "Rectangular single-panel cloth, alternating diagonals.");
+        py::arg("alternating_diagonals") = true,
+        "Rectangular single-panel cloth (alternating diagonals unless told otherwise).");
   m.def("horizontal_sheet", &horizontal_sheet, py::arg("pattern_uv_m"), py::arg("height_m"),
         "#V x 3 positions of a horizontal sheet at height_m (+Y up), m.");
 }

@@ -133,7 +133,7 @@ Eigen::VectorXd ClothMesh::lumped_masses_kg(const std::vector<double>& rho_kg_m2
 }
 
 ClothMesh make_rectangle(double size_x_m, double size_y_m, int nx, int ny,
-                         double grain_angle_rad) {
+                         double grain_angle_rad, bool alternating_diagonals) {
   ViolationList v("rectangular cloth");
   v.require_positive("size_x_m", size_x_m, "m");
   v.require_positive("size_y_m", size_y_m, "m");
@@ -152,7 +152,7 @@ ClothMesh make_rectangle(double size_x_m, double size_y_m, int nx, int ny,
   for (int j = 0; j + 1 < ny; ++j)
     for (int i = 0; i + 1 < nx; ++i) {
       const int a = j * nx + i, b = a + 1, c = a + nx, d = c + 1;
-      if ((i + j) % 2 == 0) {  // diagonal a-d
+      if (!alternating_diagonals || (i + j) % 2 == 0) {  // diagonal a-d
         F.row(f++) << a, b, d;
         F.row(f++) << a, d, c;
       } else {  // diagonal b-c

@@ -77,11 +77,13 @@ class ClothMesh {
   std::vector<bool> boundary_node_;
 };
 
-/// A rectangular single-panel cloth of nx x ny nodes on a size_x_m x size_y_m pattern, with
-/// alternating diagonals (so no direction is favoured), its warp at `grain_angle_rad` from
-/// the pattern x axis. Throws InvalidInput for sizes <= 0 or fewer than 2 nodes per side.
+/// A rectangular single-panel cloth of nx x ny nodes on a size_x_m x size_y_m pattern, its
+/// warp at `grain_angle_rad` from the pattern x axis. With `alternating_diagonals` (the
+/// default) the quads' diagonals alternate so no direction is favoured; otherwise every quad
+/// is split along the same diagonal (used by the lab to compare meshes). Throws InvalidInput
+/// for sizes <= 0 or fewer than 2 nodes per side.
 ClothMesh make_rectangle(double size_x_m, double size_y_m, int nx, int ny,
-                         double grain_angle_rad = 0.0);
+                         double grain_angle_rad = 0.0, bool alternating_diagonals = true);
 
 /// Places pattern coordinates in 3D as a horizontal sheet (world +Y up) at `height_m`,
 /// centred on the origin: pattern (px, py) -> world (px - cx, height_m, cy - py), so

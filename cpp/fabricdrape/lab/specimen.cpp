@@ -5,34 +5,6 @@
 #include <cmath>
 
 namespace fabricdrape {
-namespace {
-
-// make_rectangle's layout and material frame, every quad split along a-d.
-ClothMesh same_diagonal_rectangle(double Lx, double Ly, int nx, int ny, double t) {
-  const ClothMesh ref = make_rectangle(Lx, Ly, nx, ny, t);  // validates the sizes
-  const int nf = 2 * (nx - 1) * (ny - 1);
-  Eigen::MatrixX3i F(nf, 3);
-  int f = 0;
-  for (int j = 0; j + 1 < ny; ++j)
-    for (int i = 0; i + 1 < nx; ++i) {
-      const int a = j * nx + i, b = a + 1, c = a + nx, d = c + 1;
-      F.row(f++) << a, b, d;
-      F.row(f++) << a, d, c;
-    }
-  const Eigen::MatrixX2d& uv = ref.pattern_uv_m();
-  const double cs = std::cos(t), sn = std::sin(t);
-  ClothMesh::Corners rest(nf, 6);
-  for (int k = 0; k < nf; ++k)
-    for (int q = 0; q < 3; ++q) {
-      const Eigen::Vector2d p = uv.row(F(k, q));
-      rest(k, 2 * q) = cs * p.x() + sn * p.y();
-      rest(k, 2 * q + 1) = -sn * p.x() + cs * p.y();
-    }
-  return ClothMesh(nx * ny, std::move(F), std::move(rest), std::vector<int>(nf, 0),
-                   ref.panels(), uv);
-}
-
-}  // namespace
 
 Specimen::Specimen(const Fabric& fabric, double length_m, double width_m, int nx, int ny,
                    double grain_angle_rad, bool alternating_diagonals)
@@ -40,9 +12,7 @@ Specimen::Specimen(const Fabric& fabric, double length_m, double width_m, int nx
       width_(width_m),
       nx_(nx),
       ny_(ny),
-      mesh_(alternating_diagonals ? make_rectangle(length_m, width_m, nx, ny, grain_angle_rad)
-                                  : same_diagonal_rectangle(length_m, width_m, nx, ny,
-                                                            grain_angle_rad)) {
+      mesh_(make_rectangle(length_m, width_m, nx, ny, grain_angle_rad, alternating_diagonals)) {
   membrane_ = std::make_unique<MembraneEnergy>(mesh_, std::vector<Eigen::Matrix3d>{
                                                           fabric.C_membrane()});
   bending_ = std::make_unique<BendingEnergy>(mesh_, std::vector<Eigen::Matrix3d>{

@@ -75,3 +75,14 @@ TEST(ClothMesh, HorizontalSheetFacesUp) {
   EXPECT_NEAR(X.col(0).mean(), 0.0, 1e-15);
   EXPECT_EQ(X(0, 1), 2.0);
 }
+
+TEST(ClothMesh, SameDiagonalRectangleSplitsEveryQuadAlike) {
+  const ClothMesh m = make_rectangle(1.0, 1.0, 4, 3, 0.2, /*alternating_diagonals=*/false);
+  EXPECT_EQ(m.num_triangles(), 12);
+  for (int f = 0; f < m.num_triangles(); f += 2) {  // (a, b, d), then (a, d, c)
+    const int a = m.triangles()(f, 0);
+    EXPECT_EQ(m.triangles()(f, 2), a + 4 + 1);
+    EXPECT_EQ(m.triangles()(f + 1, 1), a + 4 + 1);
+  }
+  EXPECT_NEAR(m.rest_area_m2().sum(), 1.0, 1e-14);
+}
