@@ -32,7 +32,10 @@ void define_drape(py::module_& m) {
       .def_readwrite("max_step_s", &CvodeOptions::max_step_s)
       .def_readwrite("initial_step_s", &CvodeOptions::initial_step_s)
       .def_readwrite("max_num_steps", &CvodeOptions::max_num_steps)
-      .def_readwrite("max_order", &CvodeOptions::max_order);
+      .def_readwrite("max_order", &CvodeOptions::max_order)
+      .def_readwrite("max_nonlinear_iterations", &CvodeOptions::max_nonlinear_iterations)
+      .def_readwrite("nonlinear_convergence_coefficient",
+                     &CvodeOptions::nonlinear_convergence_coefficient);
   py::class_<ImplicitEulerOptions>(m, "ImplicitEulerOptions")
       .def(py::init<>())
       .def_readwrite("step_s", &ImplicitEulerOptions::step_s)

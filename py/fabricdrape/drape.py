@@ -39,7 +39,7 @@ class EngineOptions:
     integrator: str = "cvode"          #: "cvode" or "implicit_euler"
     rtol: float = 1e-3                 #: CVODE relative tolerance
     atol_position_m: float = 1e-4      #: CVODE absolute tolerance on positions, m
-    atol_velocity_m_s: float = 1e-2    #: CVODE absolute tolerance on velocities, m/s
+    atol_velocity_m_s: float = 0.1     #: CVODE absolute tolerance on velocities, m/s (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
     euler_step_s: float = 1e-3         #: implicit Euler fixed step, s
     friction: float | None = None      #: Coulomb coefficient (default: fabric's, else 0.3)

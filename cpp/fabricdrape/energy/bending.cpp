@@ -594,6 +594,35 @@ void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Trip
         hess.emplace_back(3 * block_row_[k] + i, 3 * block_col_[k] + j, acc[9 * k + 3 * j + i]);
 }
 
+void BendingEnergy::add_hessian_node_blocks(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                            Triplets& hess) const {
+  check_x(x);
+  std::vector<HingeState> hs;
+  eval_hinges(x.data(), true, hs);
+  Eigen::Matrix<double, 36, 9> J;
+  Eigen::Matrix<double, 3, 9> JaK;
+  std::vector<double> acc(9 * static_cast<size_t>(num_nodes_), 0.0);  // per node, col-major
+  for (const Element& el : elements_) {
+    const int nn = el.num_nodes;
+    J.setZero();
+    for (int k = 0; k < el.num_hinges; ++k) {
+      const HingeState& s = hs[el.hinge[k]];
+      for (int q = 0; q < 4; ++q)
+        J.block<3, 1>(3 * el.slot[k][q], k) = s.dps * s.grad.segment<3>(3 * q);
+    }
+    // Diagonal 3x3 blocks of the Gauss-Newton Hessian J K J^T: J_a K J_a^T per node slot a.
+    for (int a = 0; a < nn; ++a) {
+      JaK.noalias() = J.block<3, 9>(3 * a, 0) * el.K;
+      Eigen::Map<Matrix3d>(acc.data() + 9 * el.node[a]).noalias() +=
+          JaK * J.block<3, 9>(3 * a, 0).transpose();
+    }
+  }
+  hess.reserve(hess.size() + acc.size());
+  for (int v = 0; v < num_nodes_; ++v)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) hess.emplace_back(3 * v + i, 3 * v + j, acc[9 * v + 3 * j + i]);
+}
+
 Eigen::MatrixX3d BendingEnergy::curvatures(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_x(x);
   std::vector<HingeState> hs;

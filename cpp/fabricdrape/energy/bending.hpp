@@ -65,6 +65,15 @@ class BendingEnergy : public EnergyTerm {
   void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
                    bool project_psd) const override;
 
+  /// Appends only the node-diagonal 3x3 blocks of the Gauss-Newton Hessian (the blocks
+  /// add_hessian(x, hess, true) puts on the diagonal), one block per node, N/m. Positive
+  /// semi-definite (diagonal blocks of a PSD matrix). An approximate Newton matrix: bending
+  /// is the softest force of a cloth (mesh-scale frequencies of tens of rad/s against 1e4
+  /// for the membrane), so dropping its couplings barely changes Newton's contraction, while
+  /// the 12-node stencil made the factorisation's fill several times that of the 3-node
+  /// membrane stencil. Same errors as value().
+  void add_hessian_node_blocks(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess) const;
+
   /// Per-triangle curvature change [k11, k22, 2 k12] in the warp/weft frame, #F x 3, 1/m.
   /// Sign: positive k11 when the surface bends towards the triangle normal
   /// (x1 - x0) x (x2 - x0) along the warp. On a free-edge triangle the slope across the free

@@ -48,6 +48,7 @@
 #include <sstream>
 #include <string>
 
+#include "fabricdrape/integrate/admissible_newton.hpp"
 #include "fabricdrape/integrate/reduced_system.hpp"
 
 namespace fabricdrape {
@@ -91,6 +92,8 @@ struct CvodeIntegrator::Impl {
   N_Vector abstol = nullptr;
   SUNMatrix placeholder = nullptr;
   SUNLinearSolver ls = nullptr;
+  SUNNonlinearSolver nls = nullptr;
+  double t_trial = 0.0;  // time of the last rhs evaluation: the time of the step in progress
 
   // Linear algebra state: Jacobians of the last evaluation and the factorisation of
   // A = M - gamma_setup C - gamma_setup^2 K.
@@ -121,6 +124,7 @@ struct CvodeIntegrator::Impl {
   ~Impl() {
     if (cvode) CVodeFree(&cvode);
     if (ls) SUNLinSolFree(ls);
+    if (nls) SUNNonlinSolFree(nls);
     if (placeholder) SUNMatFreeEmpty(placeholder);
     if (y) N_VDestroy(y);
     if (abstol) N_VDestroy(abstol);
@@ -138,6 +142,7 @@ struct CvodeIntegrator::Impl {
       Eigen::Map<const Eigen::VectorXd> x(yp, n), v(yp + n, n);
       Eigen::Map<Eigen::VectorXd> xdot(dp, n), vdot(dp + n, n);
       xdot = v;
+      s->t_trial = t;
       const auto t0 = Clock::now();
       const ForceStatus status = s->problem.forces(t, x, v, vdot);
       s->own.forces_time_s += seconds_since(t0);
@@ -250,6 +255,15 @@ struct CvodeIntegrator::Impl {
                               (error_code > 0 ? " (warning)" : "");
     } catch (...) {
     }
+  }
+
+  // The converged Newton iterate of the step in progress: admissible? (admissible_newton.hpp)
+  bool admissible_iterate(N_Vector yv) {
+    const double* yp = N_VGetArrayPointer(yv);
+    Eigen::Map<const Eigen::VectorXd> x(yp, n), v(yp + n, n);
+    const bool ok = problem.admissible(t_trial, x, v);
+    if (!ok) ++own.inadmissible_iterates;
+    return ok;
   }
 
   // ---- helpers --------------------------------------------------------------------------
@@ -383,6 +397,10 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   s.ls->ops->free = &Impl::ls_free;
   s.check(CVodeSetLinearSolver(s.cvode, s.ls, s.placeholder), "CVodeSetLinearSolver");
   s.check(CVodeSetLinSysFn(s.cvode, &Impl::linsys), "CVodeSetLinSysFn");
+  s.nls = detail::make_admissible_newton(s.y, s.ctx,
+                                         [&s](N_Vector yv) { return s.admissible_iterate(yv); });
+  if (!s.nls) throw SimulationError("SUNDIALS allocation failed (nonlinear solver)");
+  s.check(CVodeSetNonlinearSolver(s.cvode, s.nls), "CVodeSetNonlinearSolver");
 
   s.check(CVodeSetMaxNumSteps(s.cvode, options.max_num_steps), "CVodeSetMaxNumSteps");
   s.check(CVodeSetMaxOrd(s.cvode, options.max_order), "CVodeSetMaxOrd");

@@ -12,11 +12,15 @@ struct IntegratorStats {
   long forced_jacobian_updates = 0;         ///< Jacobians renewed because the problem said stale
   long factorizations = 0;                  ///< numeric factorisations of M - g C - g^2 K
   long ldlt_factorizations = 0;             ///< of which symmetric LDL^T (the rest: LU)
+  long cholesky_failures = 0;               ///< Cholesky attempts refused (A not SPD): LDL^T/LU used
   long symbolic_analyses = 0;               ///< symbolic analyses (pattern changed or first)
   long linear_solves = 0;                   ///< back-substitutions with the reduced matrix
   long nonlinear_iterations = 0;            ///< Newton iterations
   long nonlinear_convergence_failures = 0;  ///< Newton failures (step retried or error)
   long error_test_failures = 0;             ///< local error test failures (CVODE only)
+  /// Converged Newton iterates refused because the problem found them inadmissible (CVODE
+  /// only; counted among nonlinear_convergence_failures, the step is retried smaller).
+  long inadmissible_iterates = 0;
   double last_step_s = 0.0;                 ///< size of the last accepted step, s
   double current_time_s = 0.0;              ///< time of the last accepted state, s
   double forces_time_s = 0.0;               ///< wall time in forces(), s

@@ -91,7 +91,10 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
       ++stats.factorizations;
       ++stats.ldlt_factorizations;
       ok = chol_.info() == Eigen::Success;
-      if (!ok) solver_ = Solver::ldlt;  // not positive definite
+      if (!ok) {  // not positive definite
+        solver_ = Solver::ldlt;
+        ++stats.cholesky_failures;
+      }
     } else if (solver_ == Solver::ldlt) {
       if (!same) {
         ldlt_.analyzePattern(A_);

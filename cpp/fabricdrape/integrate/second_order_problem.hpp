@@ -57,6 +57,15 @@ class SecondOrderProblem {
                                       Eigen::SparseMatrix<double>& K_N_m,
                                       Eigen::SparseMatrix<double>& C_N_s_m) = 0;
 
+  /// True if (t, x, v) is a state the problem accepts (for a barrier: every gap > 0), the
+  /// same test forces() makes before it returns ForceStatus::inadmissible. An integrator
+  /// asks it for a state it is about to accept without having evaluated forces there (CVODE's
+  /// converged Newton iterate). Default: x and v finite.
+  virtual bool admissible(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                          const Eigen::Ref<const Eigen::VectorXd>& v_m_s) {
+    return x_m.allFinite() && v_m_s.allFinite();
+  }
+
   /// True if K and C are always symmetric (conservative forces, Rayleigh damping): the
   /// integrators then factorise with a symmetric LDL^T. If false (the default), they test the
   /// symmetry of every evaluated K and C and use LU when either is not symmetric.

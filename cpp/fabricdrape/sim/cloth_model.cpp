@@ -1,5 +1,6 @@
 #include "fabricdrape/sim/cloth_model.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 
@@ -100,20 +101,54 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   ContactDamping(b, options_.contact_damping_1_s).add_force(x, v, out);
 }
 
+namespace {
+
+// Sums node-diagonal triplets (row and column in the same node) into 3x3 blocks, symmetrises
+// each and clamps its eigenvalues at <= 0 (the nearest symmetric negative semi-definite
+// block, Higham 1988), and appends them to K. Off-diagonal triplets are not expected here.
+void append_nsd_node_blocks(const Triplets& in, int num_nodes, Triplets& K) {
+  std::vector<Eigen::Matrix3d> blocks(static_cast<size_t>(num_nodes), Eigen::Matrix3d::Zero());
+  std::vector<char> used(static_cast<size_t>(num_nodes), 0);
+  for (const auto& t : in) {
+    const int node = t.row() / 3;
+    if (t.col() / 3 != node)
+      throw SimulationError("ClothModel::jacobians: a per-node Jacobian couples nodes " +
+                            std::to_string(node) + " and " + std::to_string(t.col() / 3));
+    blocks[node](t.row() % 3, t.col() % 3) += t.value();
+    used[node] = 1;
+  }
+  for (int i = 0; i < num_nodes; ++i) {
+    if (!used[i]) continue;
+    const Eigen::Matrix3d S = 0.5 * (blocks[i] + blocks[i].transpose());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
+    const Eigen::Matrix3d B = es.eigenvectors() * es.eigenvalues().cwiseMin(0.0).asDiagonal() *
+                              es.eigenvectors().transpose();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) K.emplace_back(3 * i + r, 3 * i + c, B(r, c));
+  }
+}
+
+}  // namespace
+
 void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& v,
                            const std::vector<PosedObstacle>& obstacles, Triplets& K,
-                           Triplets& C) const {
-  const bool psd = options_.project_psd;
+                           Triplets& C, JacobianKind kind) const {
+  const bool newton = kind == JacobianKind::newton;
+  const bool psd = newton || options_.project_psd;
   // Hessians of the conservative terms; K = -H.
   Triplets H;
-  H.reserve(static_cast<size_t>(mesh_.num_triangles()) * (81 + 324) + 9 * masses_.size());
+  H.reserve(static_cast<size_t>(mesh_.num_triangles()) * (newton ? 81 + 108 : 81 + 324) +
+            9 * masses_.size());
   membrane_->add_hessian(x, H, psd);
-  bending_->add_hessian(x, H, psd);
+  if (newton)
+    bending_->add_hessian_node_blocks(x, H);
+  else
+    bending_->add_hessian(x, H, psd);
   ContactBarrier b = barrier(obstacles);
   if (!obstacles.empty()) b.add_hessian(x, H, psd);
   K.clear();
-  K.reserve(H.size() + 9 * masses_.size());
+  K.reserve(H.size() + 18 * masses_.size());
   for (const auto& t : H) K.emplace_back(t.row(), t.col(), -t.value());
   C.clear();
   for (int i = 0; i < num_nodes(); ++i)
@@ -128,11 +163,18 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
   }
   if (!obstacles.empty()) {
     const CoulombFriction fr(b, friction_);
-    fr.add_jacobian_x(x, v, K);
-    fr.add_jacobian_v(x, v, C);
     const ContactDamping cd(b, options_.contact_damping_1_s);
-    cd.add_jacobian_x(x, v, K);
+    fr.add_jacobian_v(x, v, C);
     cd.add_jacobian_v(x, C);
+    if (newton) {
+      Triplets per_node;
+      fr.add_jacobian_x(x, v, per_node);
+      cd.add_jacobian_x(x, v, per_node);
+      append_nsd_node_blocks(per_node, num_nodes(), K);
+    } else {
+      fr.add_jacobian_x(x, v, K);
+      cd.add_jacobian_x(x, v, K);
+    }
   }
 }
 

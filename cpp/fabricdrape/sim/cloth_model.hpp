@@ -73,6 +73,23 @@ struct ClothModelOptions {
   bool project_psd = true;
 };
 
+/// Which Jacobians ClothModel::jacobians returns.
+enum class JacobianKind {
+  /// K = dF/dx and C = dF/dv of every term (element Hessians PSD-projected when
+  /// options.project_psd).
+  exact,
+  /// An approximation for the integrators' Newton matrix M - gamma C - gamma^2 K, made so
+  /// that the matrix is symmetric positive definite and sparse (one factorisation is most
+  /// of a step's cost); the residual stays exact, so only Newton's contraction rate changes:
+  /// bending contributes its node-diagonal Gauss-Newton blocks only
+  /// (BendingEnergy::add_hessian_node_blocks); the position derivatives of the
+  /// velocity-dependent forces (friction, contact damping: per node) are symmetrised and
+  /// clamped to negative semi-definite per node. The membrane strain-rate damping's position
+  /// derivative stays: leaving it out doubled the steps of a falling 50 x 50 cloth (measured:
+  /// 46 -> 124 steps over 0.1 s), because at the membrane's fast strain rates it is not small.
+  newton,
+};
+
 /// Forces and Jacobians at one state, for statistics.
 struct ClothEnergies {
   double membrane_J = 0, bending_J = 0, gravity_J = 0, contact_J = 0;
@@ -117,11 +134,13 @@ class ClothModel {
                       const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                       const std::vector<PosedObstacle>& obstacles, Eigen::VectorXd& out) const;
 
-  /// K = dF/dx and C = dF/dv as triplets (3 #V square). Every node's 3x3 diagonal block is
-  /// present (zeros included) so the sparsity pattern does not change with the contacts.
+  /// K = dF/dx (N/m) and C = dF/dv (N s/m) as triplets (3 #V square), exact or the Newton
+  /// approximation (JacobianKind). Every node's 3x3 diagonal block is present (zeros
+  /// included) so the sparsity pattern does not change with the contacts.
   void jacobians(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                  const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
-                 const std::vector<PosedObstacle>& obstacles, Triplets& K, Triplets& C) const;
+                 const std::vector<PosedObstacle>& obstacles, Triplets& K, Triplets& C,
+                 JacobianKind kind = JacobianKind::exact) const;
 
   /// Potential energies by term, J.
   ClothEnergies energies(const Eigen::Ref<const Eigen::VectorXd>& x_m,

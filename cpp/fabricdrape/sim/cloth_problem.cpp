@@ -1,9 +1,13 @@
 #include "fabricdrape/sim/cloth_problem.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace fabricdrape {
 
 ClothProblem::ClothProblem(const Scene& scene, SimTK::State state)
     : scene_(scene), work_(state), accepted_(std::move(state)) {
+  last_accepted_t_ = accepted_.getTime();
   const Eigen::VectorXd& m = scene_.model().masses_kg();
   masses3_.resize(3 * m.size());
   for (Eigen::Index i = 0; i < m.size(); ++i) masses3_.segment<3>(3 * i).setConstant(m(i));
@@ -20,6 +24,13 @@ bool ClothProblem::load(SimTK::State& s, double t, const Eigen::Ref<const Eigen:
   scene_.cloth().set_state(s, x, v);
   scene_.system().realize(s, SimTK::Stage::Velocity);
   return scene_.cloth().admissible(s);
+}
+
+bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                              const Eigen::Ref<const Eigen::VectorXd>& v) {
+  if (load(work_, t, x, v)) return true;
+  ++inadmissible_;
+  return false;
 }
 
 ForceStatus ClothProblem::forces(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -42,8 +53,9 @@ ForceStatus ClothProblem::force_jacobians(double t, const Eigen::Ref<const Eigen
     ++inadmissible_;
     return ForceStatus::inadmissible;
   }
-  scene_.cloth().calc_jacobians(work_, K_, C_);
-  jacobian_contacts_ = contact_set(work_);
+  // The integrators only need a Newton matrix (JacobianKind::newton: SPD and sparse).
+  scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton);
+  jacobian_contact_stiffness_ = contact_stiffness(work_);
   const Eigen::Index n = num_dofs();
   K.resize(n, n);
   C.resize(n, n);
@@ -64,20 +76,50 @@ void ClothProblem::on_step_accepted(double t, const Eigen::Ref<const Eigen::Vect
   // Stored, not realized: realizing every accepted state would cost a force evaluation.
   accepted_.setTime(t);
   scene_.cloth().set_state(accepted_, x, v);
-  if (scene_.num_obstacles() == 0) return;
+  if (scene_.num_obstacles() == 0) {
+    last_accepted_t_ = t;
+    return;
+  }
   load(work_, t, x, v);
-  stale_ = contact_set(work_) != jacobian_contacts_;
+  const double h = t - last_accepted_t_;
+  last_accepted_t_ = t;
+  stale_ = stiffness_changed(contact_stiffness(work_), h);
 }
 
-std::vector<char> ClothProblem::contact_set(const SimTK::State& s) const {
+bool ClothProblem::stiffness_changed(const std::vector<double>& k, double h) const {
+  // Only a Jacobian that is too STIFF is dangerous. CVODE's Newton iteration stops on the
+  // size of its corrections (CVODE 6.4 User Guide, sec. 2.1), and a matrix much stiffer than
+  // the truth along a contact that has loosened makes those corrections small from the
+  // first iteration, so a wrong iterate passes the test. A matrix too soft (a contact that
+  // has tightened, a node that has just arrived) makes the corrections overshoot, which the
+  // same test sees as slow convergence or divergence, and CVODE then re-evaluates the
+  // Jacobian itself. How much too stiff matters is set by the Newton matrix
+  // M - gamma C - gamma^2 K (gamma <= h): along a node whose evaluated stiffness exceeds
+  // today's by dk, the simplified Newton iteration contracts by at most
+  // dk h^2 / (m + dk h^2) per iteration, so it is stale when dk h^2 > m_i (contraction
+  // worse than 1/2). Renewing on every change of the contact set instead cost a Jacobian on
+  // most steps of a landing cloth (1,003 forced of 1,299 Jacobians over the 1,874 steps of
+  // the seed's Example 1 with a criterion that ignored h).
+  if (k.size() != jacobian_contact_stiffness_.size()) return true;
+  const Eigen::VectorXd& m = scene_.model().masses_kg();
+  const size_t per_node = m.size() > 0 ? k.size() / static_cast<size_t>(m.size()) : 1;
+  for (size_t i = 0; i < k.size(); ++i) {
+    const double dk = jacobian_contact_stiffness_[i] - k[i];
+    if (dk * h * h > m(static_cast<Eigen::Index>(i / per_node))) return true;
+  }
+  return false;
+}
+
+std::vector<double> ClothProblem::contact_stiffness(const SimTK::State& s) const {
   const ClothSubsystem& cloth = scene_.cloth();
   const int nodes = cloth.model().num_nodes();
   const std::vector<PosedObstacle> obst = cloth.posed_obstacles(s);
-  std::vector<char> set(static_cast<size_t>(nodes) * obst.size(), 0);
+  std::vector<double> k(static_cast<size_t>(nodes) * obst.size(), 0.0);
   std::vector<NodeContact> cs;
   cloth.model().barrier(obst).contacts(cloth.positions(s), cs);
-  for (const NodeContact& c : cs) set[static_cast<size_t>(c.node) * obst.size() + c.obstacle] = 1;
-  return set;
+  for (const NodeContact& c : cs)
+    k[static_cast<size_t>(c.node) * obst.size() + c.obstacle] = -c.dN_dgap_N_m;
+  return k;
 }
 
 }  // namespace fabricdrape

@@ -24,13 +24,18 @@ class ClothProblem : public SecondOrderProblem {
                               const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                               Eigen::SparseMatrix<double>& K_N_m,
                               Eigen::SparseMatrix<double>& C_N_s_m) override;
+  /// Loads the state into the work State and asks the cloth subsystem (every gap > 0).
+  bool admissible(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                  const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
   /// K and C are returned symmetrised (see force_jacobians).
   bool jacobians_symmetric() const override { return true; }
   void on_step_accepted(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
                         const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
 
-  /// True when the set of (node, obstacle) pairs inside the barrier's support differs
-  /// between the last accepted state and the state of the last Jacobian evaluation.
+  /// True when the contact stiffness of some (node, obstacle) pair in the last Jacobian
+  /// exceeds that at the last accepted state by dk with dk h^2 > m_i (h the last step): a
+  /// contact has loosened or been released enough to matter in the Newton matrix
+  /// (stiffness_changed() says why only that direction).
   bool jacobian_stale() const override { return stale_; }
 
   /// The State at the last accepted step (or the initial one); realize it as needed.
@@ -47,13 +52,15 @@ class ClothProblem : public SecondOrderProblem {
   SimTK::State work_;
   SimTK::State accepted_;
   Eigen::VectorXd masses3_;
-  // (node, obstacle) pairs in the barrier's support, one flag per pair.
-  std::vector<char> contact_set(const SimTK::State& s) const;
+  // Normal contact stiffness -dN/dgap (N/m) per (node, obstacle) pair, 0 outside the support.
+  std::vector<double> contact_stiffness(const SimTK::State& s) const;
+  bool stiffness_changed(const std::vector<double>& k, double h_s) const;
 
   Triplets K_, C_;
   long inadmissible_ = 0;
-  std::vector<char> jacobian_contacts_;
+  std::vector<double> jacobian_contact_stiffness_;
   bool stale_ = false;
+  double last_accepted_t_ = 0.0;  // s, for the step size in stiffness_changed()
 };
 
 }  // namespace fabricdrape

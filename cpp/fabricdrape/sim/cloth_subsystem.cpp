@@ -205,9 +205,10 @@ const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {
   return cloth_guts(*this).forces(s);
 }
 
-void ClothSubsystem::calc_jacobians(const SimTK::State& s, Triplets& K, Triplets& C) const {
+void ClothSubsystem::calc_jacobians(const SimTK::State& s, Triplets& K, Triplets& C,
+                                    JacobianKind kind) const {
   const ClothGuts& g = cloth_guts(*this);
-  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C);
+  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C, kind);
 }
 
 std::vector<SimTK::SpatialVec> ClothSubsystem::obstacle_reactions(const SimTK::State& s) const {

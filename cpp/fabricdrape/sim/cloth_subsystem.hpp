@@ -56,8 +56,10 @@ class ClothSubsystem : public SimTK::ForceSubsystem {
   bool admissible(const SimTK::State& state) const;
   /// Total force on the nodes (3 #V, N); `state` realized to Dynamics.
   const Eigen::VectorXd& forces(const SimTK::State& state) const;
-  /// K = dF/dx, C = dF/dv as triplets (ClothModel::jacobians); `state` at Velocity.
-  void calc_jacobians(const SimTK::State& state, Triplets& K, Triplets& C) const;
+  /// K = dF/dx, C = dF/dv as triplets (ClothModel::jacobians, exact or the Newton
+  /// approximation); `state` at Velocity.
+  void calc_jacobians(const SimTK::State& state, Triplets& K, Triplets& C,
+                      JacobianKind kind = JacobianKind::exact) const;
   /// Contact + friction force the cloth exerts on each obstacle: (force N, moment N*m about
   /// the body origin), world frame; `state` at Velocity. Index as obstacles().
   std::vector<SimTK::SpatialVec> obstacle_reactions(const SimTK::State& state) const;

@@ -21,7 +21,7 @@ struct DrapeOptions {
   IntegratorKind integrator = IntegratorKind::cvode;
   /// CVODE defaults for drapes: rtol 1e-4, position atol 1e-5 m (0.01 mm), velocity atol
   /// 1e-4 m/s, steps of at most 0.02 s so contact is never stepped over (the Python layer
-  /// loosens the tolerances to 1e-3, 0.1 mm and 1 cm/s, see docs/engine.md).
+  /// loosens the tolerances to 1e-3, 0.1 mm and 0.1 m/s, see docs/engine.md).
   CvodeOptions cvode = [] {
     CvodeOptions o;
     o.rtol = 1e-4;
@@ -29,11 +29,12 @@ struct DrapeOptions {
     o.atol_velocity_m_s = 1e-4;
     o.max_step_s = 0.02;
     o.max_num_steps = 200000;
-    // Contact makes Newton need more than CVODE's 3 iterations now and then; with 8 and a
-    // looser Newton tolerance (0.3 instead of 0.1 of the error-test tolerance) a 50 x 50
-    // cloth landing on a sphere took 2x less wall time and half the convergence failures.
+    // Contact makes Newton need more than CVODE's 3 iterations now and then, hence 8. The
+    // Newton tolerance stays CVODE's 0.1 of the error-test tolerance: a looser 0.3 left
+    // Newton noise in the membrane's stiff modes that the error test then resolved (a
+    // 25 x 25 cloth on a sphere took 652 steps over 0.5 s with 0.3, 342 with 0.1).
     o.max_nonlinear_iterations = 8;
-    o.nonlinear_convergence_coefficient = 0.3;
+    o.nonlinear_convergence_coefficient = 0.1;
     return o;
   }();
   ImplicitEulerOptions implicit_euler;

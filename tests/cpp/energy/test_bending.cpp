@@ -307,6 +307,24 @@ TEST(BendingEnergy, GaussNewtonHessianIsPsdAndExactWhereMomentsVanish) {
   EXPECT_GT(es.eigenvalues().minCoeff(), -1e-10 * es.eigenvalues().maxCoeff());
 }
 
+TEST(BendingEnergy, NodeBlocksAreTheDiagonalBlocksOfTheGaussNewtonHessian) {
+  const ClothMesh mesh = make_rectangle(0.1, 0.1, 6, 6, 0.6);
+  const BendingEnergy E(mesh, {cotton1_C_B()});
+  const Eigen::VectorXd x = random_curved_state(mesh, 0.03, 0.005, 4);
+  const Eigen::MatrixXd G = dense_hessian(E, x, true);
+  Triplets t;
+  E.add_hessian_node_blocks(x, t);
+  EXPECT_EQ(t.size(), 9u * mesh.num_nodes());
+  Eigen::SparseMatrix<double> B(x.size(), x.size());
+  B.setFromTriplets(t.begin(), t.end());
+  const Eigen::MatrixXd Bd(B);
+  Eigen::MatrixXd Gd = Eigen::MatrixXd::Zero(x.size(), x.size());
+  for (int i = 0; i < mesh.num_nodes(); ++i)
+    Gd.block<3, 3>(3 * i, 3 * i) = G.block<3, 3>(3 * i, 3 * i);
+  EXPECT_LE((Bd - Gd).norm(), 1e-12 * Gd.norm());
+  EXPECT_GT(Gd.norm(), 0.0);
+}
+
 TEST(BendingEnergy, CoincidentPointsThrowInsteadOfNaN) {
   const ClothMesh mesh = make_rectangle(0.1, 0.1, 3, 3);
   const BendingEnergy E(mesh, {cotton1_C_B()});

@@ -187,6 +187,23 @@ TEST(CvodeIntegrator, StepsAroundInadmissibleRegion) {
               p.inadmissible_calls, cv.stats().steps, cv.stats().nonlinear_convergence_failures);
 }
 
+TEST(CvodeIntegrator, ConvergedIterateOutsideAdmissibleSetIsNeverAccepted) {
+  // forces() never refuses, so without the check of the converged Newton iterate CVODE
+  // would fall through the fence at x = 0 (t = sqrt(2 * 0.1 / 9.81) = 0.143 s) unhindered.
+  // With the check, CVODE approaches the fence in ever smaller steps (each overshooting
+  // trial is refused and retried 4x smaller), so the step budget runs out there.
+  FenceProblem p;
+  CvodeOptions o = tight();
+  o.max_num_steps = 300;
+  CvodeIntegrator cv(p, 0.0, VectorXd::Constant(1, 0.1), VectorXd::Zero(1), o);
+  EXPECT_THROW(cv.advance_to(1.0), SimulationError);  // cannot get past the fence
+  EXPECT_GT(cv.stats().inadmissible_iterates, 0);
+  EXPECT_EQ(cv.stats().inadmissible_iterates, p.refused);
+  EXPECT_EQ(p.accepted_beyond_fence, 0);
+  EXPECT_GE(cv.x()[0], 0.0);
+  EXPECT_NEAR(cv.t(), std::sqrt(2 * 0.1 / 9.81), 1e-3);  // stopped at the fence
+}
+
 TEST(CvodeIntegrator, InadmissibleEverywhereAfterSomeTimeGivesClearError) {
   FailingOscillator p;
   p.mode = FailingOscillator::Mode::inadmissible;

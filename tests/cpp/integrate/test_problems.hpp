@@ -137,6 +137,41 @@ inline double chain_eigen_residual(Eigen::Index n) {
   return worst;
 }
 
+/// A point mass falling under gravity (g = 9.81 m/s^2) whose forces are defined everywhere
+/// but whose admissible() refuses x < 0: only an integrator that asks admissible() about
+/// the states it accepts can be stopped at the fence. Counts accepted states with x < 0.
+class FenceProblem : public SecondOrderProblem {
+ public:
+  long accepted_beyond_fence = 0;
+  long refused = 0;
+  Eigen::Index num_dofs() const override { return 1; }
+  Eigen::VectorXd masses_kg() const override { return Eigen::VectorXd::Ones(1); }
+  ForceStatus forces(double, const Eigen::Ref<const Eigen::VectorXd>&,
+                     const Eigen::Ref<const Eigen::VectorXd>&,
+                     Eigen::Ref<Eigen::VectorXd> F) override {
+    F[0] = -9.81;
+    return ForceStatus::ok;
+  }
+  ForceStatus force_jacobians(double, const Eigen::Ref<const Eigen::VectorXd>&,
+                              const Eigen::Ref<const Eigen::VectorXd>&, SparseMatrixD& K,
+                              SparseMatrixD& C) override {
+    K.resize(1, 1);
+    K.setZero();
+    C.resize(0, 0);
+    return ForceStatus::ok;
+  }
+  bool admissible(double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                  const Eigen::Ref<const Eigen::VectorXd>&) override {
+    if (x[0] >= 0) return true;
+    ++refused;
+    return false;
+  }
+  void on_step_accepted(double, const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>&) override {
+    if (x[0] < 0) ++accepted_beyond_fence;
+  }
+};
+
 /// Ball of mass 1 kg on one axis under gravity, on a penalty floor (force k * (-x) for
 /// x < 0). States deeper than `limit_m` are inadmissible; accepted states deeper are counted.
 class BouncingBall : public SecondOrderProblem {

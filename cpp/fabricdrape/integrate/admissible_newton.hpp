@@ -1,0 +1,36 @@
+// A Newton nonlinear solver for CVODE that refuses a converged iterate outside the problem's
+// admissible set.
+//
+// CVODE accepts a step at y_n = y_pred + ycor as soon as its Newton iteration has converged;
+// f is never evaluated at that final iterate (CVODE 6.4 User Guide, sec. 2.1: the corrector
+// is stopped by a convergence test on the last correction). A barrier problem, whose f is
+// only defined where every gap is > 0, could therefore accept a state with a node inside an
+// obstacle. This solver is SUNDIALS' own Newton solver (SUNNonlinSol_Newton) behind a thin
+// forwarding layer whose solve() checks the converged iterate and reports a recoverable
+// convergence failure (SUN_NLS_CONV_RECVR) when it is not admissible, so CVODE retries the
+// step with a smaller step size (CVODE 6.4 User Guide, sec. 2.1, "convergence failure").
+//
+// Everything here is SUNDIALS-typed and lives only in libfabricdrape_cvode (see
+// cvode_integrator.hpp for why).
+#pragma once
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_nonlinearsolver.h>
+
+#include <functional>
+
+namespace fabricdrape::detail {
+
+/// Callback: true if the state y (CVODE's vector, 2n) is admissible.
+using AdmissibleFn = std::function<bool(N_Vector y)>;
+
+/// Creates the solver for vectors like `y` (the solver owns a clone). The returned object
+/// is freed with SUNNonlinSolFree (which also frees the inner Newton solver). Returns
+/// nullptr if SUNDIALS cannot allocate it.
+SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible);
+
+/// Converged iterates refused as inadmissible so far by a solver made above (0 for any
+/// other solver).
+long admissible_newton_refusals(SUNNonlinearSolver nls);
+
+}  // namespace fabricdrape::detail
