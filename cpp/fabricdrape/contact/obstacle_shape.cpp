@@ -162,6 +162,7 @@ std::vector<Violation> check_shape(const ShapeGeometry& g, const std::string& pr
                    vl.require_positive(prefix + ".radius_m", s.radius_m, "m");
                    vl.require_positive(prefix + ".half_height_m", s.half_height_m, "m");
                  },
+                 [&](const MeshShape&) {},  // validated by its constructor
              },
              g);
   return vl.violations();
@@ -179,6 +180,7 @@ std::string ObstacleShape::kind() const {
                         [](const Capsule&) { return std::string("capsule"); },
                         [](const Box&) { return std::string("box"); },
                         [](const Cylinder&) { return std::string("cylinder"); },
+                        [](const MeshShape&) { return std::string("mesh"); },
                     },
                     g_);
 }
@@ -190,6 +192,7 @@ SdfSample ObstacleShape::evaluate(const Eigen::Vector3d& p) const {
                         [&](const Capsule& s) { return eval_capsule(s, p); },
                         [&](const Box& s) { return eval_box(s, p); },
                         [&](const Cylinder& s) { return eval_cylinder(s, p); },
+                        [&](const MeshShape& s) { return s.evaluate(p); },
                     },
                     g_);
 }
@@ -216,6 +219,7 @@ double ObstacleShape::distance_m(const Eigen::Vector3d& p) const {
             return (q1 > 0 || q2 > 0) ? std::hypot(std::max(q1, 0.0), std::max(q2, 0.0))
                                       : std::max(q1, q2);
           },
+          [&](const MeshShape& s) { return s.distance_m(p); },
       },
       g_);
 }

@@ -3,7 +3,7 @@
 // Every shape is described in its own frame S and evaluated there; a Pose (R_WS, p_WS)
 // places it in the world frame W (world +Y up). The signed distance phi is in metres,
 // negative inside; its gradient is the unit outward normal (dimensionless) and its Hessian
-// has units 1/m. Shapes are convex, so outside the solid phi is the exact Euclidean
+// has units 1/m. The analytic shapes are convex, so outside the solid phi is the exact Euclidean
 // distance and is C1 (the distance to a convex set is C1 off the set; e.g. Boyd &
 // Vandenberghe, "Convex Optimization", 2004, sec. 8.1); its Hessian is only piecewise
 // smooth: it jumps across the boundaries of the Voronoi regions of the faces, edges and
@@ -12,6 +12,10 @@
 // (gap > 0 needs phi > thickness >= 0), where phi is C1.
 //
 // A rectangular table top is a Box; a round table top is a Cylinder (sharp rim).
+//
+// A triangle-mesh body (a mannequin, a loaded file) is a MeshShape (mesh_shape.hpp): not
+// convex, so outside it phi is C1 only away from the medial surface, and near concave
+// features its Hessian is indefinite (the barrier's PSD projection handles that).
 #pragma once
 
 #include <Eigen/Core>
@@ -20,6 +24,8 @@
 #include <vector>
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/contact/mesh_shape.hpp"
+#include "fabricdrape/contact/sdf_sample.hpp"
 
 namespace fabricdrape {
 
@@ -61,27 +67,22 @@ struct Cylinder {
   double half_height_m = 0.0;  ///< m, > 0
 };
 
-/// One of the analytic shapes, in its own frame.
-using ShapeGeometry = std::variant<Sphere, Plane, Capsule, Box, Cylinder>;
+/// One of the obstacle shapes, in its own frame: the analytic ones, or a triangle-mesh body
+/// (MeshShape, mesh_shape.hpp; not convex in general, so its Hessian may be indefinite).
+using ShapeGeometry = std::variant<Sphere, Plane, Capsule, Box, Cylinder, MeshShape>;
 
-/// Signed distance and its first two derivatives at one point, all in one frame.
-struct SdfSample {
-  double phi_m = 0.0;                                   ///< signed distance, m (< 0 inside)
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitY();   ///< d phi / d p, unit outward normal
-  Eigen::Matrix3d hessian_1_m = Eigen::Matrix3d::Zero();  ///< d^2 phi / d p^2, 1/m
-};
-
-/// Checks the parameters of a shape (finite, radii > 0, half lengths >= 0 or > 0).
+/// Checks the parameters of a shape (finite, radii > 0, half lengths >= 0 or > 0). A
+/// MeshShape was validated when it was built and always passes.
 /// Empty when valid; fields are named `prefix` + ".radius_m" etc.
 std::vector<Violation> check_shape(const ShapeGeometry& g, const std::string& prefix = "shape");
 
-/// A validated analytic shape. Immutable.
+/// A validated obstacle shape (analytic or mesh). Immutable.
 class ObstacleShape {
  public:
   /// Throws InvalidInput naming every bad parameter.
   explicit ObstacleShape(ShapeGeometry g);
   const ShapeGeometry& geometry() const { return g_; }
-  /// Short name: "sphere", "plane", "capsule", "box" or "cylinder".
+  /// Short name: "sphere", "plane", "capsule", "box", "cylinder" or "mesh".
   std::string kind() const;
   /// Signed distance phi(p_S), m, at a point `p_S` (m) of the shape frame.
   double distance_m(const Eigen::Vector3d& p_S) const;
