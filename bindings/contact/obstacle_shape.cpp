@@ -29,6 +29,22 @@ void define_obstacle_shape(py::module_& m) {
            py::arg("half_height_m"))
       .def_readonly("radius_m", &Cylinder::radius_m)
       .def_readonly("half_height_m", &Cylinder::half_height_m);
+  py::class_<MeshShape>(m, "MeshShape",
+                        "Triangle-mesh body (shape frame, m): signed distance of a closed, oriented\n"
+                        "mesh, or for any other mesh a thin shell: unsigned distance - band_m.\n"
+                        "Inside-out closed meshes are flipped (warnings) unless flip_inside_out=False.")
+      .def(py::init([](const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, double band_m,
+                       bool flip) { return MeshShape(V, F, MeshShapeOptions{band_m, flip}); }),
+           py::arg("V"), py::arg("F"), py::arg("band_m") = kDefaultShellBand_m,
+           py::arg("flip_inside_out") = true, py::call_guard<py::gil_scoped_release>(),
+           "V: #V x 3, m; F: #F x 3. Raises InvalidInput for bad meshes or band_m <= 0.")
+      .def_property_readonly("solid", &MeshShape::solid, "True: signed distance; False: shell")
+      .def_property_readonly("band_m", &MeshShape::band_m, "shell half thickness, m (0 if solid)")
+      .def_property_readonly("flipped", &MeshShape::flipped, "faces were re-wound (inside-out)")
+      .def_property_readonly("warnings", &MeshShape::warnings, "notes on the mesh")
+      .def_property_readonly("check", &MeshShape::check, "MeshCheck of the mesh in use")
+      .def_property_readonly("tree", &MeshShape::tree, "the TriangleMeshTree (V, F in use)")
+      .def("distance_m", &MeshShape::distance_m, py::arg("p_S"), "phi at p_S (shape frame), m");
   py::class_<Pose>(m, "Pose", "Rigid placement p_W = R_WS p_S + p_WS.")
       .def(py::init([](const Eigen::Matrix3d& R, const Eigen::Vector3d& p) { return Pose{R, p}; }),
            py::arg("R_WS") = Eigen::Matrix3d::Identity(), py::arg("p_WS") = Eigen::Vector3d::Zero())
