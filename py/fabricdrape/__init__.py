@@ -18,8 +18,11 @@ import os as _os
 _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import fabrics  # noqa: E402
+from .body import Body, BodyReport  # noqa: E402
+from .body_io import load_body  # noqa: E402
 from .errors import InvalidInputError, SimulationError  # noqa: E402
 from .fabric import Fabric  # noqa: E402
 
 __version__ = "0.1.0"
-__all__ = ["Fabric", "fabrics", "InvalidInputError", "SimulationError", "__version__"]
+__all__ = ["Body", "BodyReport", "Fabric", "fabrics", "load_body", "InvalidInputError",
+           "SimulationError", "__version__"]
