@@ -1,9 +1,11 @@
-"""Rigid analytic obstacles for drape scenes: shape + placement + a mesh to draw it.
+"""Rigid obstacles for drape scenes: shape + placement + a mesh to draw it.
 
 World frame: metres, +Y up. Each function returns an ``Obstacle`` holding the C++ shape, its
 pose (``_core.Pose``), an optional constant velocity (m/s) and a triangle mesh (V, F) of
-the surface for rendering and output. The contact itself uses the analytic signed
-distance, never the mesh.
+the surface for rendering and output. For the analytic shapes (sphere, floor, box,
+cylinder) the contact uses the analytic signed distance, never the drawn mesh; for a body
+(``mesh_body``) the contact uses the body's own triangles (``_core.MeshShape``), which are
+also what is drawn.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
+from .body import Body
 from .errors import InvalidInputError
 from .geometry import icosphere
 
@@ -21,7 +24,7 @@ from .geometry import icosphere
 @dataclass(frozen=True)
 class Obstacle:
     kind: str
-    shape: object                   #: _core.Sphere, Plane, Box, Cylinder or Capsule
+    shape: object                   #: _core.Sphere, Plane, Box, Cylinder, Capsule or MeshShape
     center_m: tuple[float, float, float]
     mesh: tuple[np.ndarray, np.ndarray] | None  #: V (#V x 3, m), F (#F x 3) or None (floor)
     velocity_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -108,3 +111,29 @@ def box(half_extents_m, center_m=(0.0, 0.0, 0.0)) -> Obstacle:
     flip = np.einsum("ij,ij->i", nrm, cen) < 0
     F[flip] = F[flip][:, ::-1]
     return Obstacle("box", _core.Box(e), c, (V, F), params={"half_extents_m": e.tolist()})
+
+
+def mesh_body(body: Body, band_m: float | None = None, center_m=(0.0, 0.0, 0.0)) -> Obstacle:
+    """A rigid body surface (``fabricdrape.load_body`` or a generated mannequin) as an obstacle.
+
+    The contact uses the body's triangles (``_core.MeshShape``, built once): for a closed,
+    consistently oriented body the signed distance; for any other (a scan with holes) a thin
+    shell, unsigned distance - ``band_m`` (default 2 mm, cpp/fabricdrape/contact/
+    mesh_shape.hpp), keeping the cloth off both sides. The body's own vertices are in its
+    frame (m, +Y up, feet at y = 0); ``center_m`` places that frame's origin in the world.
+    The drawn mesh is the body's mesh, placed there.
+    """
+    if not isinstance(body, Body):
+        raise InvalidInputError(f"mesh_body: body = {type(body).__name__}: must be a "
+                                f"fabricdrape.body.Body (see fabricdrape.load_body)")
+    c = _center(center_m)
+    V = np.asarray(body.vertices, float)
+    F = np.asarray(body.faces, np.int32)
+    if band_m is None:
+        shape = _core.MeshShape(V, F)
+    else:
+        shape = _core.MeshShape(V, F, _positive("band_m", band_m))
+    params = {"body": body.name, "vertices": int(len(V)), "faces": int(len(F)),
+              "contact": "signed distance" if shape.solid else "shell",
+              "band_m": float(shape.band_m), "warnings": list(shape.warnings)}
+    return Obstacle("mesh", shape, c, (V + np.asarray(c), F.copy()), params=params)
