@@ -1,0 +1,76 @@
+"""Tests of fabricdrape.obstacles for bodies: a drape on a triangle-mesh body.
+
+A 9 x 9 cloth (0.3 m square) falls from 1 cm above a sphere of radius 0.1 m given as a mesh
+body (icosphere of 5,120 faces, written to OBJ and read back with load_body) for 0.3 s. The
+contact uses the body's triangles (MeshShape). It must never penetrate, and the centre node
+must rest on the top: above it by the contact offset plus a fraction of the barrier support,
+d in (t, t + dhat], within the mesh's chordal error.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+
+import fabricdrape
+from fabricdrape import _core, fabrics, obstacles
+from fabricdrape.body import Body
+from fabricdrape.drape import DrapeScene, Run, run
+from fabricdrape.geometry import icosphere
+
+
+def test_mesh_body_obstacle_holds_the_body_mesh(tmp_path):
+    V, F = icosphere(0.1, 2)
+    path = tmp_path / "ball.obj"
+    _core.write_mesh(str(path), V, F)
+    body = fabricdrape.load_body(path, units="m")
+    ob = obstacles.mesh_body(body, center_m=(0.0, 0.5, 0.0))
+    assert ob.kind == "mesh" and ob.params["contact"] == "signed distance"
+    assert ob.params["band_m"] == 0.0 and ob.params["warnings"] == []
+    np.testing.assert_array_equal(ob.mesh[0], body.vertices + [0.0, 0.5, 0.0])
+    np.testing.assert_array_equal(ob.mesh[1], body.faces)
+    # the posed shape: 1 cm above the top of the (placed) body
+    top = np.array([0.0, 0.5 + body.vertices[:, 1].max() + 0.01, 0.0])
+    assert abs(_core.PosedObstacle(ob.shape, ob.pose).distance_m(top) - 0.01) < 1e-12
+    with pytest.raises(fabricdrape.InvalidInputError, match="band_m"):
+        obstacles.mesh_body(body, band_m=-1.0)
+    with pytest.raises(fabricdrape.InvalidInputError, match="Body"):
+        obstacles.mesh_body((V, F))
+
+
+def test_cloth_drops_onto_a_mesh_sphere_body_and_rests_on_top(tmp_path):
+    r = 0.1
+    V, F = icosphere(r, 4)
+    path = tmp_path / "sphere_body.obj"
+    _core.write_mesh(str(path), V, F)
+    body = fabricdrape.load_body(path, units="m")
+    assert isinstance(body, Body) and body.report.oriented
+    ob = obstacles.mesh_body(body)
+    top_y = float(body.vertices[:, 1].max())           # a vertex of the icosphere: (0, r, 0)
+    assert abs(top_y - 2 * r) < 1e-6
+    mesh = _core.make_rectangle(0.3, 0.3, 9, 9, 0.0)
+    x0 = np.asarray(_core.horizontal_sheet(mesh.pattern_uv_m, top_y + 0.01))
+    centre = int(np.argmin(np.linalg.norm(x0[:, [0, 2]], axis=1)))
+    assert np.linalg.norm(x0[centre, [0, 2]]) < 1e-12
+    scene = DrapeScene("mesh-sphere", fabrics.get("cotton"), mesh, x0, [ob])
+    offset = Run(scene).model.contact_parameters.thickness_m  # the contact offset t
+    dhat = Run(scene).model.contact_parameters.dhat_m
+    t0 = time.perf_counter()
+    res = run(scene, time_s=0.3, progress=False, render=False)
+    wall = time.perf_counter() - t0
+    m = res.metrics
+    print(f"\n[ measured ] 9x9 cloth on a 5120-face mesh sphere, 0.3 s simulated: wall {wall:.2f} s, "
+          f"steps {m['steps']}, centre height above the top {1e3 * (res.V[centre, 1] - top_y):.3f} mm, "
+          f"rms speed {m['rms_speed_m_s']:.3g} m/s")
+    assert m["status"] == "ok"
+    assert m["max_penetration_m"] == 0.0
+    # resting on the top: phi - t in (0, dhat] at the centre node (t = contact offset)
+    posed = _core.PosedObstacle(ob.shape, ob.pose)
+    gap = posed.distance_m(res.V[centre]) - offset
+    assert 0.0 < gap <= dhat, gap
+    assert res.V[centre, 1] - top_y < offset + dhat + 1e-4
+    # it wrapped: the corners hang well below the top
+    assert res.V[:, 1].min() < top_y - 0.03
+    assert wall < 60.0
