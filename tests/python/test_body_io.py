@@ -169,7 +169,7 @@ def test_bad_inputs_raise_with_the_file_name(tmp_path):
     inf.write_text("v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n")
     cases = [(tmp_path / "missing_body.obj", {}, "does not exist"),
              (garbage, {}, "assimp cannot read"),
-             (empty, {}, ""),
+             (empty, {}, "No meshes remaining"),  # assimp drops the point-only mesh
              (nan, {}, "finite"),
              (inf, {}, "finite"),
              (good, {"units": "inch"}, "units"),
