@@ -1,0 +1,356 @@
+#include "fabricdrape/contact/self_contact.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "fabricdrape/collision/box_broad_phase.hpp"
+#include "fabricdrape/collision/primitive_distance.hpp"
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string num(double x) { return format_number(x); }
+
+// Eigenvalues clamped at 0: the nearest PSD matrix in the Frobenius norm (Higham 1988).
+// Fixed-size: no heap allocation.
+Matrix12d project_psd12(const Matrix12d& A) {
+  Eigen::SelfAdjointEigenSolver<Matrix12d> es(A);
+  if (es.eigenvalues()[0] >= 0.0) return A;
+  const Vector12d lam = es.eigenvalues().cwiseMax(0.0);
+  return es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
+}
+
+// The IPC edge-edge mollifier (Li et al. 2020, sec. 4.3): m(c) = (2 - c/eps) c/eps below eps,
+// 1 above; C1 at c = eps (m = 1, m' = 0).
+void mollifier(double c, double eps, double& m, double& m1, double& m2) {
+  if (c >= eps) {
+    m = 1.0;
+    m1 = m2 = 0.0;
+    return;
+  }
+  const double r = c / eps;
+  m = (2.0 - r) * r;
+  m1 = (2.0 - 2.0 * r) / eps;
+  m2 = -2.0 / (eps * eps);
+}
+
+}  // namespace
+
+SelfContactBarrier::SelfContactBarrier(const ClothMesh& mesh, Eigen::VectorXd node_mass_kg,
+                                       SelfContactParameters params)
+    : F_(mesh.triangles()), E_(mesh.edges()), mass_(std::move(node_mass_kg)), params_(params) {
+  ViolationList vl("SelfContactBarrier");
+  if (mass_.size() != mesh.num_nodes())
+    vl.add("node_mass_kg", "size " + std::to_string(mass_.size()),
+           "must have one mass per node (" + std::to_string(mesh.num_nodes()) + ")");
+  int bad = 0;
+  for (Eigen::Index i = 0; i < mass_.size(); ++i)
+    if (!(std::isfinite(mass_[i]) && mass_[i] > 0) && bad++ < 10)
+      vl.require_positive("node_mass_kg[" + std::to_string(i) + "]", mass_[i], "kg");
+  if (bad > 10)
+    vl.add("node_mass_kg", std::to_string(bad - 10) + " more bad entries",
+           "every mass must be a finite number > 0 kg");
+  vl.require_positive("params.dhat_m", params_.dhat_m, "m");
+  vl.require_non_negative("params.thickness_m", params_.thickness_m, "m");
+  vl.require_positive("params.gravity_m_s2", params_.gravity_m_s2, "m/s^2");
+  if (!(params_.rest_gap_fraction > 0 && params_.rest_gap_fraction < 1))
+    vl.add("params.rest_gap_fraction", num(params_.rest_gap_fraction), "must be in (0, 1)");
+  if (params_.kappa_1_s2) vl.require_positive("params.kappa_1_s2", *params_.kappa_1_s2, "1/s^2");
+  vl.throw_if_any();
+  kappa_ = params_.kappa_1_s2
+               ? *params_.kappa_1_s2
+               : kappa_for_rest_gap(params_.dhat_m, params_.rest_gap_fraction,
+                                    params_.gravity_m_s2) /
+                     kSelfContactReferencePairWeight;
+  // Rest length of every edge from the rest corners of (one of) its triangles, for the
+  // mollifier's threshold.
+  rest_edge_length_m_ = Eigen::VectorXd::Zero(E_.rows());
+  const auto& R = mesh.rest_material_m();
+  const auto& TE = mesh.triangle_edges();
+  for (int f = 0; f < F_.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      const double du = R(f, 2 * i) - R(f, 2 * j), dv = R(f, 2 * i + 1) - R(f, 2 * j + 1);
+      rest_edge_length_m_[TE(f, k)] = std::sqrt(du * du + dv * dv);
+    }
+}
+
+void SelfContactBarrier::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  if (x.size() != 3 * mass_.size())
+    throw InvalidInput("SelfContactBarrier",
+                       {{"x", "size " + std::to_string(x.size()),
+                         "must have size 3 * #V = " + std::to_string(3 * mass_.size())}});
+}
+
+void SelfContactBarrier::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                    SelfContactCandidates& out) const {
+  check_size(x);
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x[i]))
+      throw InvalidInput("SelfContactBarrier::candidates",
+                         {{"x[" + std::to_string(i) + "]", num(x[i]), "must be finite (m)"}});
+  out.point_triangle.clear();
+  out.edge_edge.clear();
+  // Two primitives within distance r of each other have boxes, each inflated by r/2, that
+  // overlap (the box gap is at most the Euclidean distance).
+  const double r = 0.5 * (params_.thickness_m + params_.dhat_m);
+  const int nv = num_nodes(), nf = static_cast<int>(F_.rows()), ne = static_cast<int>(E_.rows());
+  std::vector<Aabb> vb(nv), fb(nf), eb(ne);
+  for (int i = 0; i < nv; ++i) {
+    vb[i].extend(x.segment<3>(3 * i));
+    vb[i].inflate(r);
+  }
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) fb[f].extend(x.segment<3>(3 * F_(f, k)));
+    fb[f].inflate(r);
+  }
+  for (int e = 0; e < ne; ++e) {
+    eb[e].extend(x.segment<3>(3 * E_(e, 0)));
+    eb[e].extend(x.segment<3>(3 * E_(e, 1)));
+    eb[e].inflate(r);
+  }
+  std::vector<std::pair<int, int>> pairs;
+  overlapping_box_pairs(vb, fb, pairs);
+  out.point_triangle.reserve(pairs.size());
+  for (const auto& [v, f] : pairs)
+    if (F_(f, 0) != v && F_(f, 1) != v && F_(f, 2) != v) out.point_triangle.push_back({v, f});
+  overlapping_box_pairs(eb, pairs);
+  out.edge_edge.reserve(pairs.size());
+  for (const auto& [a, b] : pairs) {
+    const int a0 = E_(a, 0), a1 = E_(a, 1), b0 = E_(b, 0), b1 = E_(b, 1);
+    if (a0 != b0 && a0 != b1 && a1 != b0 && a1 != b1) out.edge_edge.push_back({a, b});
+  }
+}
+
+template <class Fn>
+bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                         const SelfContactCandidates& c, bool want_grad,
+                                         bool want_hess, bool throw_on_bad, Fn&& f) const {
+  const double dhat = params_.dhat_m, th = params_.thickness_m;
+  const double reach2 = (th + dhat) * (th + dhat);
+  const auto bad = [&](const SelfContactPair& p) {
+    if (!throw_on_bad) return false;
+    throw SimulationError(
+        std::string("SelfContactBarrier: inadmissible state, ") +
+        (p.edge_edge ? "edges (" : "node ") + std::to_string(p.nodes[0]) +
+        (p.edge_edge ? "-" + std::to_string(p.nodes[1]) + ") and (" : " and triangle (") +
+        std::to_string(p.edge_edge ? p.nodes[2] : p.nodes[1]) + "-" +
+        std::to_string(p.edge_edge ? p.nodes[3] : p.nodes[2]) +
+        (p.edge_edge ? "" : "-" + std::to_string(p.nodes[3])) + ") have gap " + num(p.gap_m) +
+        " m (distance " + num(p.distance_m) + " m, thickness " + num(th) +
+        " m; must be > 0); check admissible() before evaluating");
+  };
+  Vector12d gd2, gB;
+  Matrix12d Hd2, HB;
+  SelfContactPair p;
+  // Barrier of the squared distance: B(d2) = b(sqrt(d2) - th), with
+  // B' = b'(g) / (2d),  B'' = b''(g) / (4 d^2) - b'(g) / (4 d^3)  (chain rule).
+  const auto barrier_of_d2 = [&](double d2, double& B, double& B1, double& B2) {
+    const double d = std::sqrt(d2), g = d - th;
+    B = ipc_barrier(g, dhat);
+    const double b1 = ipc_barrier_d1(g, dhat), b2 = ipc_barrier_d2(g, dhat);
+    B1 = b1 / (2.0 * d);
+    B2 = b2 / (4.0 * d2) - b1 / (4.0 * d2 * d);
+  };
+  for (const auto& pt : c.point_triangle) {
+    const int v = pt[0], tri = pt[1];
+    p.edge_edge = false;
+    p.nodes = {v, F_(tri, 0), F_(tri, 1), F_(tri, 2)};
+    const Eigen::Vector3d P = x.segment<3>(3 * p.nodes[0]), A = x.segment<3>(3 * p.nodes[1]),
+                          B = x.segment<3>(3 * p.nodes[2]), C = x.segment<3>(3 * p.nodes[3]);
+    const PointTriangleDistanceType type = point_triangle_distance_type(P, A, B, C);
+    const double d2 = point_triangle_distance2(P, A, B, C, type);
+    if (!(d2 < reach2)) {
+      if (std::isnan(d2)) {
+        p.distance_m = p.gap_m = d2;
+        if (!bad(p)) return false;
+      }
+      continue;
+    }
+    p.type = static_cast<int>(type);
+    p.distance_m = std::sqrt(d2);
+    p.gap_m = p.distance_m - th;
+    if (!(p.gap_m > 0)) {
+      if (!bad(p)) return false;
+      continue;
+    }
+    p.weight_kg = mass_[v];
+    p.mollifier = 1.0;
+    if (want_grad || want_hess)
+      point_triangle_distance2(P, A, B, C, type, &gd2, want_hess ? &Hd2 : nullptr);
+    double Bv, B1, B2;
+    barrier_of_d2(d2, Bv, B1, B2);
+    const double s = kappa_ * p.weight_kg;
+    if (want_grad) gB = s * B1 * gd2;
+    if (want_hess) HB = s * (B2 * gd2 * gd2.transpose() + B1 * Hd2);
+    f(p, s * Bv, gB, HB);
+  }
+  Vector12d gc;
+  Matrix12d Hc;
+  for (const auto& ee : c.edge_edge) {
+    const int ea = ee[0], eb = ee[1];
+    p.edge_edge = true;
+    p.nodes = {E_(ea, 0), E_(ea, 1), E_(eb, 0), E_(eb, 1)};
+    const Eigen::Vector3d A0 = x.segment<3>(3 * p.nodes[0]), A1 = x.segment<3>(3 * p.nodes[1]),
+                          B0 = x.segment<3>(3 * p.nodes[2]), B1p = x.segment<3>(3 * p.nodes[3]);
+    const EdgeEdgeDistanceType type = edge_edge_distance_type(A0, A1, B0, B1p);
+    const double d2 = edge_edge_distance2(A0, A1, B0, B1p, type);
+    if (!(d2 < reach2)) {
+      if (std::isnan(d2)) {
+        p.distance_m = p.gap_m = d2;
+        if (!bad(p)) return false;
+      }
+      continue;
+    }
+    p.type = static_cast<int>(type);
+    p.distance_m = std::sqrt(d2);
+    p.gap_m = p.distance_m - th;
+    if (!(p.gap_m > 0)) {
+      if (!bad(p)) return false;
+      continue;
+    }
+    p.weight_kg = 0.25 * (mass_[p.nodes[0]] + mass_[p.nodes[1]] + mass_[p.nodes[2]] +
+                          mass_[p.nodes[3]]);
+    const double la = rest_edge_length_m_[ea], lb = rest_edge_length_m_[eb];
+    const double eps = 1e-3 * la * la * lb * lb;  // Li et al. 2020, sec. 4.3
+    const double cval = edge_edge_cross_squarednorm(A0, A1, B0, B1p, (want_grad || want_hess)
+                                                                         ? &gc : nullptr,
+                                                    want_hess ? &Hc : nullptr);
+    double m, m1, m2;
+    mollifier(cval, eps, m, m1, m2);
+    p.mollifier = m;
+    if (want_grad || want_hess)
+      edge_edge_distance2(A0, A1, B0, B1p, type, &gd2, want_hess ? &Hd2 : nullptr);
+    double Bv, B1, B2;
+    barrier_of_d2(d2, Bv, B1, B2);
+    const double s = kappa_ * p.weight_kg;
+    // E = s m(c) B(d2):  grad = s (m B' grad d2 + B m' grad c),
+    // Hess = s (m (B'' gd gd^T + B' Hd) + m' B' (gc gd^T + gd gc^T) + B (m'' gc gc^T + m' Hc)).
+    if (want_grad || want_hess) {
+      const Vector12d gdB = B1 * gd2;
+      if (want_grad) gB = s * (m * gdB + (Bv * m1) * gc);
+      if (want_hess) {
+        HB = s * (m * (B2 * gd2 * gd2.transpose() + B1 * Hd2));
+        if (m1 != 0.0 || m2 != 0.0) {
+          const Vector12d gm = m1 * gc;
+          HB += s * (gm * gdB.transpose() + gdB * gm.transpose() +
+                     Bv * (m2 * gc * gc.transpose() + m1 * Hc));
+        }
+      }
+    }
+    f(p, s * m * Bv, gB, HB);
+  }
+  return true;
+}
+
+double SelfContactBarrier::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_size(x);
+  if (!x.allFinite()) return kInf;
+  SelfContactCandidates c;
+  candidates(x, c);
+  return value(x, c);
+}
+
+double SelfContactBarrier::value(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 const SelfContactCandidates& c) const {
+  check_size(x);
+  if (!x.allFinite()) return kInf;
+  double E = 0.0;
+  const bool ok = for_each_active(x, c, false, false, false,
+                                  [&](const SelfContactPair&, double e, const Vector12d&,
+                                      const Matrix12d&) { E += e; });
+  return ok ? E : kInf;
+}
+
+void SelfContactBarrier::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                      Eigen::Ref<Eigen::VectorXd> grad) const {
+  SelfContactCandidates c;
+  candidates(x, c);
+  add_gradient(x, c, grad);
+}
+
+void SelfContactBarrier::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                      const SelfContactCandidates& c,
+                                      Eigen::Ref<Eigen::VectorXd> grad) const {
+  check_size(x);
+  for_each_active(x, c, true, false, true,
+                  [&](const SelfContactPair& p, double, const Vector12d& g, const Matrix12d&) {
+                    for (int k = 0; k < 4; ++k) grad.segment<3>(3 * p.nodes[k]) += g.segment<3>(3 * k);
+                  });
+}
+
+void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
+                                     bool project_psd) const {
+  SelfContactCandidates c;
+  candidates(x, c);
+  add_hessian(x, c, hess, project_psd);
+}
+
+void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const SelfContactCandidates& c, Triplets& hess,
+                                     bool project_psd) const {
+  check_size(x);
+  for_each_active(
+      x, c, false, true, true,
+      [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d& H0) {
+        const Matrix12d H = project_psd ? project_psd12(H0) : H0;
+        for (int a = 0; a < 4; ++a)
+          for (int b = 0; b < 4; ++b) {
+            const auto blk = H.block<3, 3>(3 * a, 3 * b);
+            if (blk.isZero(0.0)) continue;  // e.g. point-point pairs touch two nodes only
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j < 3; ++j)
+                hess.emplace_back(3 * p.nodes[a] + i, 3 * p.nodes[b] + j, blk(i, j));
+          }
+      });
+}
+
+void SelfContactBarrier::active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                      std::vector<SelfContactPair>& out) const {
+  out.clear();
+  SelfContactCandidates c;
+  candidates(x, c);
+  for_each_active(x, c, false, false, true,
+                  [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d&) {
+                    out.push_back(p);
+                  });
+}
+
+bool SelfContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_size(x);
+  if (!x.allFinite()) return false;
+  SelfContactCandidates c;
+  candidates(x, c);
+  return for_each_active(x, c, false, false, false,
+                         [](const SelfContactPair&, double, const Vector12d&, const Matrix12d&) {});
+}
+
+double SelfContactBarrier::min_gap_m(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_size(x);
+  if (!x.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  SelfContactCandidates c;
+  candidates(x, c);
+  const double th = params_.thickness_m, reach = th + params_.dhat_m;
+  double g = kInf;
+  for (const auto& pt : c.point_triangle) {
+    const int v = pt[0], f = pt[1];
+    const double d = std::sqrt(point_triangle_distance2(
+        x.segment<3>(3 * v), x.segment<3>(3 * F_(f, 0)), x.segment<3>(3 * F_(f, 1)),
+        x.segment<3>(3 * F_(f, 2))));
+    if (d < reach) g = std::min(g, d - th);
+  }
+  for (const auto& ee : c.edge_edge) {
+    const double d = std::sqrt(edge_edge_distance2(
+        x.segment<3>(3 * E_(ee[0], 0)), x.segment<3>(3 * E_(ee[0], 1)),
+        x.segment<3>(3 * E_(ee[1], 0)), x.segment<3>(3 * E_(ee[1], 1))));
+    if (d < reach) g = std::min(g, d - th);
+  }
+  return g;
+}
+
+}  // namespace fabricdrape

@@ -1,0 +1,171 @@
+// The contact barrier of the cloth against itself (cloth-on-cloth, folds, layers).
+//
+// Pairs (Li et al. 2020, "Incremental Potential Contact", ACM TOG 39(4), sec. 4): every
+// point-triangle pair (node p, triangle T) with p not a corner of T, and every edge-edge pair
+// (edges a, b) with no common node. Pairs sharing a node are excluded: their distance is 0 at
+// every state. Each pair k has the gap g_k = d_k - thickness_m, d_k the primitive distance of
+// primitive_distance.hpp and thickness_m the contact offset of BOTH sheets (2 x the cloth's
+// half thickness: two layers of cloth touch when their mid-surfaces are one thickness apart).
+//
+// Energy (IPC log barrier b of contact_barrier.hpp, Li et al. 2020 eq. 6; edge-edge mollifier
+// of Li et al. 2020 sec. 4.3):
+//
+//   E = kappa [ sum_PT w_PT b(g_PT) + sum_EE w_EE m(c_EE) b(g_EE) ],
+//   w_PT = m_p (lumped mass of the point, kg),  w_EE = (m_a0 + m_a1 + m_b0 + m_b1) / 4,
+//   m(c) = (2 - c/eps) c/eps for c < eps, 1 beyond,  c = |ea x eb|^2,
+//   eps = 1e-3 |ea_rest|^2 |eb_rest|^2.
+//
+// The mollifier makes an edge-edge term vanish smoothly (C1) as the two edges become
+// parallel, where the edge-edge distance changes type non-smoothly and the line-line formula
+// degenerates; parallel contact is then carried by the point-triangle pairs of the edges'
+// endpoints. kappa is in 1/s^2 (energy per kg per m^2) as in ContactBarrier, so the force
+// scales with mass like gravity does.
+//
+// Default stiffness (derivation). Flat cloth resting flat on flat cloth at separation d:
+// every active pair has the same gap g = d - thickness when it is a point-plane pair (a node
+// over the interior of a triangle of the other sheet) or a line-line pair (two edges whose
+// projections cross), and nodes or edges more than sqrt((thickness + dhat)^2 - d^2) (< 2 mm)
+// apart horizontally from the other sheet's features give no other active pair. Each pair
+// pushes the sheets apart with kappa w |b'(g)|. Per node of the upper sheet (area h^2 of a
+// make_rectangle grid of spacing h, alternating diagonals, both sheets alike and parallel),
+// the active pairs are: 1 upper node over a lower triangle, 1 lower node under an upper
+// triangle, and the crossing edge pairs. A straight family of segments of length density
+// lambda_i crosses another at angle theta_ij lambda_i lambda_j |sin theta_ij| times per unit
+// area; with lambda = 1/h for the horizontal and vertical edges and 1/(sqrt 2 h) for each
+// diagonal direction, the crossings per h^2 are 2 (horizontal x vertical, both ways) + 4
+// (diagonal x axis-parallel, both ways) + 1 (diagonal x crossing diagonal, on average over
+// offsets; parallel families give none) = 7. With all weights equal to the node mass m,
+// the active weight is R = 1 + 1 + 7 = 9 node masses per node, so equilibrium of the upper
+// sheet's weight, m g = kappa R m |b'(g*)|, with b'(s dhat) = -dhat G(s) gives
+//
+//   kappa = g / (R dhat G(s*)),  G(s) = 2 (1 - s)(-ln s) + (1 - s)^2 / s,
+//
+// i.e. kappa_for_rest_gap(dhat, s*, g) / R: 913.2 1/s^2 for s* = 1/2, dhat = 1 mm. Other
+// layouts change R (the diagonal crossings depend on the offset; rotated sheets cross more
+// or fewer families; sheets of different resolution weigh their PT families differently),
+// and since G(s) ~ 1/s the rest gap moves less than R: R = 6 or 12 gives s = 0.42 or 0.55.
+// A lone node poking onto a sheet (R = 1) rests at G(s) = 9 G(1/2), s = 0.114 (114 um):
+// still a positive gap. test_self_contact.cpp checks a finite sheet against the exact count of its
+// active pairs (1 %) and the infinite-sheet value s* (10 %, boundary effects).
+//
+// Limits. Admissibility is "every gap > 0", as in IPC: a state reached without CCD can
+// interpenetrate with every pair gap positive (an edge through the middle of a large
+// triangle); keep states intersection-free with ccd.hpp and check with
+// self_intersection.hpp. The rest mesh must not put non-adjacent primitives closer than
+// thickness: triangles must be taller than thickness_m + dhat (~2 mm), or flat cloth already
+// feels itself.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fabricdrape/cloth/cloth_mesh.hpp"
+#include "fabricdrape/contact/contact_barrier.hpp"
+#include "fabricdrape/energy/energy_term.hpp"
+
+namespace fabricdrape {
+
+/// Active weight per node of the reference layout (two alike parallel make_rectangle sheets):
+/// 1 + 1 point-triangle + 7 edge-edge pairs (derivation in the header comment).
+inline constexpr double kSelfContactReferencePairWeight = 9.0;
+
+/// Parameters of the self-contact barrier; lengths in m.
+struct SelfContactParameters {
+  double dhat_m = kDefaultBarrierSupport_m;  ///< barrier support, m, > 0
+  /// Contact offset of both sheets (2 x half thickness), m, >= 0: the distance at which the
+  /// barrier is infinite.
+  double thickness_m = 2.0 * kDefaultContactOffset_m;
+  double rest_gap_fraction = kDefaultRestGapFraction;  ///< s* in (0, 1) used to derive kappa
+  double gravity_m_s2 = kStandardGravity_m_s2;          ///< g used to derive kappa, m/s^2
+  /// Explicit kappa, 1/s^2; if unset kappa = g / (R dhat G(s*)), R =
+  /// kSelfContactReferencePairWeight.
+  std::optional<double> kappa_1_s2;
+};
+
+/// Broad-phase candidates: pairs whose boxes, inflated by (thickness + dhat)/2, overlap, with
+/// every pair sharing a node removed. A superset of the pairs within thickness + dhat.
+struct SelfContactCandidates {
+  std::vector<std::array<int, 2>> point_triangle;  ///< (node, triangle)
+  std::vector<std::array<int, 2>> edge_edge;       ///< (edge a, edge b), a < b (edge indices)
+};
+
+/// One pair within the barrier's support (0 < gap < dhat).
+struct SelfContactPair {
+  bool edge_edge = false;         ///< false: point-triangle
+  std::array<int, 4> nodes{};     ///< (p, t0, t1, t2) or (ea0, ea1, eb0, eb1)
+  int type = 0;                   ///< PointTriangleDistanceType or EdgeEdgeDistanceType
+  double distance_m = 0.0;        ///< primitive distance d, m
+  double gap_m = 0.0;             ///< d - thickness, m, in (0, dhat)
+  double weight_kg = 0.0;         ///< w of the header comment, kg
+  double mollifier = 1.0;         ///< m(c) for edge-edge pairs, 1 for point-triangle
+};
+
+/// The self-contact barrier of one cloth. Immutable. Every evaluation runs its own broad
+/// phase (candidates(x) is rebuilt, not cached, so const methods stay thread-safe); the
+/// overloads taking SelfContactCandidates let a caller share one broad phase among
+/// value/gradient/Hessian at the same x (the candidates must come from candidates(x) at
+/// that x, or from positions with every node within the same boxes).
+///
+/// value() is +inf for an inadmissible state (some pair gap <= 0, or non-finite x);
+/// add_gradient()/add_hessian()/active_pairs() throw SimulationError naming the pair.
+class SelfContactBarrier : public EnergyTerm {
+ public:
+  /// `mesh`: the cloth (its topology and rest edge lengths are used); `node_mass_kg`: #V
+  /// lumped masses, kg, each > 0. Throws InvalidInput naming every bad mass or parameter.
+  SelfContactBarrier(const ClothMesh& mesh, Eigen::VectorXd node_mass_kg,
+                     SelfContactParameters params = {});
+
+  std::string name() const override { return "self_contact"; }
+  double value(const Eigen::Ref<const Eigen::VectorXd>& x) const override;
+  void add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                    Eigen::Ref<Eigen::VectorXd> grad) const override;
+  /// Per pair one 12 x 12 block; with `project_psd` its eigenvalues are clamped at 0.
+  void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
+                   bool project_psd) const override;
+
+  double value(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c) const;
+  void add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
+                    Eigen::Ref<Eigen::VectorXd> grad) const;
+  void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
+                   Triplets& hess, bool project_psd) const;
+
+  /// Broad phase at x (3 #V, m; must be finite, else InvalidInput naming the first bad entry).
+  void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, SelfContactCandidates& out) const;
+  /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).
+  void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
+                    std::vector<SelfContactPair>& out) const;
+  /// True when x is finite and every non-adjacent pair has gap > 0.
+  bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// Smallest gap d - thickness over the pairs within thickness + dhat, m; +inf if there is
+  /// none (pairs farther apart are not examined), NaN if x holds a non-finite value.
+  double min_gap_m(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+
+  int num_nodes() const { return static_cast<int>(mass_.size()); }
+  const SelfContactParameters& parameters() const { return params_; }
+  double dhat_m() const { return params_.dhat_m; }
+  double thickness_m() const { return params_.thickness_m; }
+  double kappa_1_s2() const { return kappa_; }  ///< stiffness in use, 1/s^2
+  const Eigen::MatrixX3i& triangles() const { return F_; }
+  const Eigen::MatrixX2i& edges() const { return E_; }
+
+ private:
+  void check_size(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  // Calls f(pair, energy, grad12, hess12) for every active pair of `c` (grad/hess filled
+  // when requested). At an inadmissible pair: throws SimulationError if `throw_on_bad`,
+  // else returns false at once.
+  template <class Fn>
+  bool for_each_active(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
+                       bool want_grad, bool want_hess, bool throw_on_bad, Fn&& f) const;
+
+  Eigen::MatrixX3i F_;
+  Eigen::MatrixX2i E_;
+  Eigen::VectorXd rest_edge_length_m_;
+  Eigen::VectorXd mass_;
+  SelfContactParameters params_;
+  double kappa_ = 0.0;
+};
+
+}  // namespace fabricdrape

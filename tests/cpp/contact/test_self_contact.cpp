@@ -1,0 +1,413 @@
+// Tests of the cloth self-contact barrier: central finite differences of the full energy's
+// gradient and Hessian on a randomly crumpled two-layer cloth (with near-parallel edges in the
+// mollifier's band), PSD projection, refusal of inadmissible states, pair exclusion and
+// broad-phase completeness against brute force, the resting gap of a sheet on a sheet under
+// gravity against an independent count of its active pairs, and timings at 50 x 50.
+#include "fabricdrape/contact/self_contact.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <random>
+#include <set>
+
+#include "fabricdrape/collision/primitive_distance.hpp"
+#include "fabricdrape/common/error.hpp"
+
+using namespace fabricdrape;
+
+namespace {
+
+constexpr double kRho = 0.125;  // kg/m^2, Table I cotton
+
+// Two rectangular sheets (nodes na then nb) in one ClothMesh, panels 0 and 1.
+ClothMesh two_sheets(const ClothMesh& a, const ClothMesh& b) {
+  const int na = a.num_nodes(), fa = a.num_triangles(), fb = b.num_triangles();
+  Eigen::MatrixX3i F(fa + fb, 3);
+  F.topRows(fa) = a.triangles();
+  F.bottomRows(fb) = b.triangles().array() + na;
+  ClothMesh::Corners R(fa + fb, 6);
+  R.topRows(fa) = a.rest_material_m();
+  R.bottomRows(fb) = b.rest_material_m();
+  std::vector<int> panel(fa + fb, 0);
+  for (int f = fa; f < fa + fb; ++f) panel[f] = 1;
+  return ClothMesh(na + b.num_nodes(), F, R, panel, {Panel{"lower", 0}, Panel{"upper", 0}});
+}
+
+// Pattern (u, v) of a make_rectangle node -> world (u + ox, y, v + oz).
+void place(const ClothMesh& m, int offset, double ox, double y, double oz, Eigen::VectorXd& x) {
+  for (int i = 0; i < m.num_nodes(); ++i)
+    x.segment<3>(3 * (offset + i)) =
+        Eigen::Vector3d(m.pattern_uv_m()(i, 0) + ox, y, m.pattern_uv_m()(i, 1) + oz);
+}
+
+Eigen::VectorXd gradient(const SelfContactBarrier& B, const Eigen::VectorXd& x) {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+  B.add_gradient(x, g);
+  return g;
+}
+
+Eigen::MatrixXd dense_hessian(const SelfContactBarrier& B, const Eigen::VectorXd& x, bool psd) {
+  Triplets t;
+  B.add_hessian(x, t, psd);
+  Eigen::SparseMatrix<double> H(x.size(), x.size());
+  H.setFromTriplets(t.begin(), t.end());
+  return Eigen::MatrixXd(H);
+}
+
+// A lower sheet with random vertical noise and an upper sheet of the same grid, rotated by
+// `angle` about the vertical and shifted, at mean separation `sep` with noise.
+struct Crumpled {
+  ClothMesh mesh;
+  Eigen::VectorXd x, mass;
+};
+Crumpled crumpled(unsigned seed, double angle, double sep, double noise) {
+  const ClothMesh a = make_rectangle(0.04, 0.04, 5, 5), b = make_rectangle(0.03, 0.03, 4, 4);
+  Crumpled c{two_sheets(a, b), {}, {}};
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1, 1);
+  c.x.resize(3 * c.mesh.num_nodes());
+  place(a, 0, 0, 0, 0, c.x);
+  const double ca = std::cos(angle), sa = std::sin(angle);
+  for (int i = 0; i < b.num_nodes(); ++i) {
+    const double u = b.pattern_uv_m()(i, 0), v = b.pattern_uv_m()(i, 1);
+    c.x.segment<3>(3 * (a.num_nodes() + i)) =
+        Eigen::Vector3d(0.004 + ca * u - sa * v, sep, 0.0045 + sa * u + ca * v);
+  }
+  for (int i = 0; i < c.mesh.num_nodes(); ++i) c.x[3 * i + 1] += noise * U(rng);
+  c.mass = c.mesh.lumped_masses_kg({kRho, kRho});
+  return c;
+}
+
+}  // namespace
+
+TEST(SelfContact, GradientAndHessianFiniteDifferencesCrumpled) {
+  // Two noisy layers 1.5 mm apart (gap 0.5 mm = dhat/2, noise +-0.3 mm) at three rotations:
+  // 0.3 rad (generic crossings), 0.02 rad (sin^2 = 4e-4 < 1e-3: parallel families inside the
+  // mollifier's band) and 0 (exactly parallel families). Step h = 1e-8 m (gaps >= 2e-4 m),
+  // per node relative tolerance 1e-5 against the node's gradient norm and Hessian rows
+  // (floored at 1e-4 of the largest, a roundoff floor as in test_contact_barrier.cpp).
+  const SelfContactParameters P;
+  for (double angle : {0.3, 0.02, 0.0}) {
+    const Crumpled c = crumpled(3, angle, P.thickness_m + 0.5e-3, 0.3e-3);
+    const SelfContactBarrier B(c.mesh, c.mass);
+    ASSERT_TRUE(B.admissible(c.x));
+    std::vector<SelfContactPair> pairs;
+    B.active_pairs(c.x, pairs);
+    int ee = 0, ee_moll = 0, pt = 0;
+    for (const auto& p : pairs) {
+      (p.edge_edge ? ee : pt)++;
+      if (p.edge_edge && p.mollifier < 1.0) ee_moll++;
+    }
+    ASSERT_GT(pt, 10);
+    ASSERT_GT(ee, 10);
+    if (angle == 0.02) ASSERT_GT(ee_moll, 0);  // the mollifier's derivatives are exercised
+    const Eigen::VectorXd g = gradient(B, c.x);
+    const Eigen::MatrixXd H = dense_hessian(B, c.x, false);
+    const int n = c.mesh.num_nodes();
+    double gmax = 0, Hmax = 0;
+    for (int i = 0; i < n; ++i) {
+      gmax = std::max(gmax, g.segment<3>(3 * i).norm());
+      Hmax = std::max(Hmax, H.middleRows(3 * i, 3).norm());
+    }
+    double worst_g = 0, worst_H = 0;
+    const double h = 1e-8;
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d g_fd;
+      Eigen::MatrixXd Hrows(3, c.x.size());
+      for (int k = 0; k < 3; ++k) {
+        Eigen::VectorXd xp = c.x, xm = c.x;
+        xp[3 * i + k] += h;
+        xm[3 * i + k] -= h;
+        const double hh = xp[3 * i + k] - xm[3 * i + k];
+        g_fd[k] = (B.value(xp) - B.value(xm)) / hh;
+        Hrows.row(k) = ((gradient(B, xp) - gradient(B, xm)) / hh).transpose();
+      }
+      const Eigen::Vector3d gi = g.segment<3>(3 * i);
+      const Eigen::MatrixXd Hi = H.middleRows(3 * i, 3);
+      const double eg = (g_fd - gi).norm() / std::max(gi.norm(), 1e-4 * gmax);
+      const double eH = (Hrows - Hi).norm() / std::max(Hi.norm(), 1e-4 * Hmax);
+      worst_g = std::max(worst_g, eg);
+      worst_H = std::max(worst_H, eH);
+      EXPECT_LE(eg, 1e-5) << "angle " << angle << " node " << i;
+      EXPECT_LE(eH, 1e-5) << "angle " << angle << " node " << i;
+    }
+    // Symmetric, and the projected Hessian is PSD (smallest eigenvalue >= -1e-9 of largest).
+    EXPECT_LE((H - H.transpose()).norm(), 1e-12 * H.norm());
+    const Eigen::MatrixXd Hp = dense_hessian(B, c.x, true);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Hp);
+    EXPECT_GE(es.eigenvalues().minCoeff(), -1e-9 * es.eigenvalues().maxCoeff());
+    std::cout << "[ measured ] angle " << angle << ": " << pt << " PT + " << ee << " EE pairs ("
+              << ee_moll << " mollified), max rel. FD error gradient " << worst_g
+              << ", Hessian " << worst_H << "\n";
+  }
+}
+
+TEST(SelfContact, InadmissibleStatesAreRefused) {
+  const SelfContactParameters P;
+  Crumpled c = crumpled(5, 0.3, P.thickness_m + 0.5e-3, 0.0);
+  const SelfContactBarrier B(c.mesh, c.mass);
+  ASSERT_TRUE(B.admissible(c.x));
+  EXPECT_NEAR(B.min_gap_m(c.x), 0.5e-3, 1e-12);  // flat layers: the gap is the separation
+  EXPECT_TRUE(std::isfinite(B.value(c.x)));
+  // Upper sheet lowered to a separation of 0.9 mm < thickness 1 mm: every pair has gap < 0.
+  Eigen::VectorXd y = c.x;
+  for (int i = 25; i < c.mesh.num_nodes(); ++i) y[3 * i + 1] = 0.9e-3;
+  EXPECT_FALSE(B.admissible(y));
+  EXPECT_EQ(B.value(y), std::numeric_limits<double>::infinity());
+  EXPECT_NEAR(B.min_gap_m(y), -0.1e-3, 1e-12);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(y.size());
+  EXPECT_THROW(B.add_gradient(y, g), SimulationError);
+  Triplets t;
+  EXPECT_THROW(B.add_hessian(y, t, true), SimulationError);
+  // Exactly at the thickness (gap 0) is refused too; NaN and wrong sizes likewise.
+  for (int i = 25; i < c.mesh.num_nodes(); ++i) y[3 * i + 1] = P.thickness_m;
+  EXPECT_FALSE(B.admissible(y));
+  y = c.x;
+  y[7] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(B.admissible(y));
+  EXPECT_EQ(B.value(y), std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isnan(B.min_gap_m(y)));
+  EXPECT_THROW(B.add_gradient(y, g), InvalidInput);
+  EXPECT_THROW(B.value(Eigen::VectorXd::Zero(5)), InvalidInput);
+  // Bad parameters: all violations in one message.
+  SelfContactParameters bad;
+  bad.dhat_m = 0;
+  bad.thickness_m = -1;
+  bad.rest_gap_fraction = 1.5;
+  try {
+    SelfContactBarrier(c.mesh, c.mass, bad);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(e.violations().size(), 3u);
+  }
+  EXPECT_THROW(SelfContactBarrier(c.mesh, Eigen::VectorXd::Ones(3)), InvalidInput);
+}
+
+TEST(SelfContact, AdjacentPairsExcludedAndBroadPhaseComplete) {
+  // A finely meshed (2 mm) randomly crumpled single sheet with a small thickness, so that
+  // many pairs of its own neighbourhood come within the support: no active pair may share a
+  // node, and the active set must equal the brute-force set of all non-adjacent pairs with
+  // 0 < gap < dhat (every pair tested, no broad phase).
+  const ClothMesh m = make_rectangle(0.012, 0.012, 7, 7);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  Eigen::VectorXd x(3 * m.num_nodes());
+  place(m, 0, 0, 0, 0, x);
+  for (int i = 0; i < m.num_nodes(); ++i) x[3 * i + 1] += 0.4e-3 * U(rng);
+  SelfContactParameters P;
+  P.thickness_m = 0.2e-3;
+  P.dhat_m = 1.5e-3;
+  const SelfContactBarrier B(m, m.lumped_masses_kg({kRho}), P);
+  ASSERT_TRUE(B.admissible(x));
+  std::vector<SelfContactPair> pairs;
+  B.active_pairs(x, pairs);
+  using Key = std::array<int, 5>;  // (kind, four nodes)
+  std::set<Key> got;
+  for (const auto& p : pairs) {
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) EXPECT_NE(p.nodes[a], p.nodes[b]);
+    got.insert({p.edge_edge ? 1 : 0, p.nodes[0], p.nodes[1], p.nodes[2], p.nodes[3]});
+  }
+  EXPECT_EQ(got.size(), pairs.size());  // no pair reported twice
+  std::set<Key> want;
+  const auto& F = m.triangles();
+  const auto& E = m.edges();
+  const auto X = [&](int i) { return Eigen::Vector3d(x.segment<3>(3 * i)); };
+  const double lo = P.thickness_m, hi = P.thickness_m + P.dhat_m;
+  for (int v = 0; v < m.num_nodes(); ++v)
+    for (int f = 0; f < m.num_triangles(); ++f) {
+      if (F(f, 0) == v || F(f, 1) == v || F(f, 2) == v) continue;
+      const double d = std::sqrt(point_triangle_distance2(X(v), X(F(f, 0)), X(F(f, 1)), X(F(f, 2))));
+      if (d > lo && d < hi) want.insert({0, v, F(f, 0), F(f, 1), F(f, 2)});
+    }
+  for (int a = 0; a < m.num_edges(); ++a)
+    for (int b = a + 1; b < m.num_edges(); ++b) {
+      if (E(a, 0) == E(b, 0) || E(a, 0) == E(b, 1) || E(a, 1) == E(b, 0) || E(a, 1) == E(b, 1))
+        continue;
+      const double d = std::sqrt(edge_edge_distance2(X(E(a, 0)), X(E(a, 1)), X(E(b, 0)), X(E(b, 1))));
+      if (d > lo && d < hi) want.insert({1, E(a, 0), E(a, 1), E(b, 0), E(b, 1)});
+    }
+  EXPECT_GT(want.size(), 50u);  // the test means something
+  EXPECT_EQ(got, want);
+  std::cout << "[ measured ] crumpled 2 mm sheet: " << pairs.size() << " active pairs\n";
+}
+
+namespace {
+
+// 2D helpers (x, z plane) for the independent count of the resting test.
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+bool segments_cross(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& q0,
+                    const Eigen::Vector2d& q1) {
+  const double a = cross2(p1 - p0, q0 - p0), b = cross2(p1 - p0, q1 - p0);
+  const double c = cross2(q1 - q0, p0 - q0), d = cross2(q1 - q0, p1 - q0);
+  return a * b < 0 && c * d < 0;
+}
+bool inside_triangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                     const Eigen::Vector2d& c) {
+  const double s0 = cross2(b - a, p - a), s1 = cross2(c - b, p - b), s2 = cross2(a - c, p - c);
+  return (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
+}
+
+struct RestResult {
+  double gap_pred, gap_meas, weight_ratio;
+};
+
+// An upper sheet (nu x nu nodes, spacing h) resting on a larger lower sheet (nl x nl), offset
+// by (0.5 h, 0.2 h) from the lower grid so every node and edge of one sheet is >= 0.2 h from
+// the other's lines. Measured: the separation at which the barrier's upward force on the upper
+// nodes equals their weight (bisection on a rigid vertical translation). Predicted: from an
+// independent 2D count of the active pairs (nodes inside a triangle of the other sheet, edges
+// whose projections cross), each at the same distance = separation:
+// kappa b'(gap) sum_k w_k = -M g.
+RestResult rest_gap(int nl, int nu, double h) {
+  const ClothMesh lower = make_rectangle((nl - 1) * h, (nl - 1) * h, nl, nl);
+  const ClothMesh upper = make_rectangle((nu - 1) * h, (nu - 1) * h, nu, nu);
+  const ClothMesh mesh = two_sheets(lower, upper);
+  const Eigen::VectorXd mass = mesh.lumped_masses_kg({kRho, kRho});
+  const SelfContactBarrier B(mesh, mass);
+  const double th = B.thickness_m(), dhat = B.dhat_m(), grav = kStandardGravity_m_s2;
+  const int n0 = lower.num_nodes();
+  const double ox = ((nl - nu) / 2 + 0.5) * h, oz = ((nl - nu) / 2 + 0.2) * h;
+  Eigen::VectorXd x(3 * mesh.num_nodes());
+  place(lower, 0, 0, 0, 0, x);
+  const auto at = [&](double sep) {
+    place(upper, n0, ox, sep, oz, x);
+    return x;
+  };
+  double M = 0;
+  for (int i = n0; i < mesh.num_nodes(); ++i) M += mass[i];
+  // Independent count.
+  at(th + 0.5 * dhat);
+  const auto P2 = [&](int i) { return Eigen::Vector2d(x[3 * i], x[3 * i + 2]); };
+  const auto& F = mesh.triangles();
+  const auto& E = mesh.edges();
+  const auto sheet = [&](int i) { return i >= n0 ? 1 : 0; };
+  double W = 0;
+  for (int v = 0; v < mesh.num_nodes(); ++v)
+    for (int f = 0; f < mesh.num_triangles(); ++f)
+      if (sheet(F(f, 0)) != sheet(v) && inside_triangle(P2(v), P2(F(f, 0)), P2(F(f, 1)), P2(F(f, 2))))
+        W += mass[v];
+  for (int a = 0; a < mesh.num_edges(); ++a)
+    for (int b = a + 1; b < mesh.num_edges(); ++b)
+      if (sheet(E(a, 0)) != sheet(E(b, 0)) &&
+          segments_cross(P2(E(a, 0)), P2(E(a, 1)), P2(E(b, 0)), P2(E(b, 1))))
+        W += 0.25 * (mass[E(a, 0)] + mass[E(a, 1)] + mass[E(b, 0)] + mass[E(b, 1)]);
+  // Predicted gap: bisection on kappa W |b'(g)| = M g (|b'| decreasing in g).
+  double lo = 1e-9 * dhat, hi = dhat * (1 - 1e-12);
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (-B.kappa_1_s2() * W * ipc_barrier_d1(mid, dhat) > M * grav ? lo : hi) = mid;
+  }
+  RestResult r;
+  r.gap_pred = 0.5 * (lo + hi);
+  r.weight_ratio = W / M;
+  // Measured: upward barrier force on the upper nodes = -sum dE/dy.
+  lo = 1e-6 * dhat;
+  hi = dhat * (1 - 1e-9);
+  for (int it = 0; it < 60; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const Eigen::VectorXd g = gradient(B, at(th + mid));
+    double up = 0;
+    for (int i = n0; i < mesh.num_nodes(); ++i) up -= g[3 * i + 1];
+    (up > M * grav ? lo : hi) = mid;
+  }
+  r.gap_meas = 0.5 * (lo + hi);
+  return r;
+}
+
+}  // namespace
+
+TEST(SelfContact, SheetRestingOnSheetSettlesAtPredictedGap) {
+  // 4 x 4-node upper sheet (2 cm spacing) on a 7 x 7 lower sheet: measured vs predicted rest
+  // gap within 1 % (only the vertical balance: every active pair's normal is vertical).
+  const RestResult small = rest_gap(7, 4, 0.02);
+  EXPECT_NEAR(small.gap_meas, small.gap_pred, 0.01 * small.gap_pred);
+  // A larger upper sheet (12 x 12 nodes on 15 x 15): closer to the infinite-sheet value of the
+  // header's derivation, weight ratio R -> 9, gap -> s* dhat = 0.5 mm. Boundary nodes carry
+  // less mass and fewer crossings, so a 10 % band on the gap (R within 25 %).
+  const RestResult big = rest_gap(15, 12, 0.02);
+  EXPECT_NEAR(big.gap_meas, big.gap_pred, 0.01 * big.gap_pred);
+  EXPECT_NEAR(big.weight_ratio, kSelfContactReferencePairWeight, 0.25 * 9);
+  EXPECT_NEAR(big.gap_meas, 0.5e-3, 0.05e-3);
+  std::cout << "[ measured ] rest gap 4x4 on 7x7: measured " << small.gap_meas * 1e3
+            << " mm, predicted " << small.gap_pred * 1e3 << " mm (R = " << small.weight_ratio
+            << "); 12x12 on 15x15: measured " << big.gap_meas * 1e3 << " mm, predicted "
+            << big.gap_pred * 1e3 << " mm (R = " << big.weight_ratio << ")\n";
+}
+
+namespace {
+
+// A 50 x 50 cloth of 1 cm spacing folded over itself: the lower half flat, a half-loop of
+// radius 1.6 cm, and the upper half descending smoothly from the loop to a separation of
+// thickness + dhat/2 over the lower half (nodes exactly above nodes).
+Eigen::VectorXd folded_50(const ClothMesh& m, double sep) {
+  const double uc = 0.22, a = 0.05, R = a / M_PI;
+  Eigen::VectorXd x(3 * m.num_nodes());
+  for (int i = 0; i < m.num_nodes(); ++i) {
+    const double u = m.pattern_uv_m()(i, 0), v = m.pattern_uv_m()(i, 1);
+    Eigen::Vector3d p;
+    if (u <= uc) {
+      p = {u, 0, v};
+    } else if (u <= uc + a) {
+      const double t = M_PI * (u - uc) / a;
+      p = {uc + R * std::sin(t), R - R * std::cos(t), v};
+    } else {
+      const double s = u - uc - a, t = s / 0.05;
+      p = {uc - s, sep + (2 * R - sep) * std::exp(-t * t), v};
+    }
+    x.segment<3>(3 * i) = p;
+  }
+  return x;
+}
+
+}  // namespace
+
+TEST(SelfContact, TimingsFiftyByFifty) {
+  // Timings (Release, one core) of candidates, value + gradient and Hessian (PSD-projected)
+  // for a flat 50 x 50 sheet and the same sheet folded onto itself. Checks only that the
+  // folded state is admissible and has contacts; the numbers are printed for the record.
+  const ClothMesh m = make_rectangle(0.49, 0.49, 50, 50);
+  ASSERT_EQ(m.num_triangles(), 4802);
+  const SelfContactBarrier B(m, m.lumped_masses_kg({kRho}));
+  Eigen::VectorXd flat(3 * m.num_nodes());
+  place(m, 0, 0, 0, 0, flat);
+  const Eigen::VectorXd folded = folded_50(m, B.thickness_m() + 0.5 * B.dhat_m());
+  for (const auto& [label, x] : {std::make_pair("flat", flat), std::make_pair("folded", folded)}) {
+    ASSERT_TRUE(B.admissible(x)) << label;
+    using clock = std::chrono::steady_clock;
+    const int reps = 5;
+    SelfContactCandidates c;
+    auto t0 = clock::now();
+    for (int r = 0; r < reps; ++r) B.candidates(x, c);
+    auto t1 = clock::now();
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+    double E = 0;
+    for (int r = 0; r < reps; ++r) {
+      E = B.value(x, c);
+      B.add_gradient(x, c, g);
+    }
+    auto t2 = clock::now();
+    Triplets t;
+    for (int r = 0; r < reps; ++r) {
+      t.clear();
+      B.add_hessian(x, c, t, true);
+    }
+    auto t3 = clock::now();
+    std::vector<SelfContactPair> pairs;
+    B.active_pairs(x, pairs);
+    const auto ms = [&](auto a, auto b) {
+      return std::chrono::duration<double, std::milli>(b - a).count() / reps;
+    };
+    std::cout << "[ measured ] 50x50 " << label << ": " << c.point_triangle.size() << " PT + "
+              << c.edge_edge.size() << " EE candidates, " << pairs.size()
+              << " active; candidates " << ms(t0, t1) << " ms, value+gradient " << ms(t1, t2)
+              << " ms, Hessian " << ms(t2, t3) << " ms; E = " << E << " J\n";
+    if (std::string(label) == "folded") EXPECT_GT(pairs.size(), 1000u);
+    if (std::string(label) == "flat") EXPECT_EQ(pairs.size(), 0u);
+  }
+}
