@@ -1,0 +1,143 @@
+#include "fabricdrape/collision/ccd.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "fabricdrape/collision/box_broad_phase.hpp"
+#include "fabricdrape/collision/primitive_distance.hpp"
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+namespace {
+
+using Eigen::Vector3d;
+
+// Additive CCD of one pair (header comment; Li et al. 2021, Algorithm 1). `x` holds the
+// four points at t = 0, `dx` their displacements over the whole step; `edge_edge` selects
+// the distance and the rate bound. Returns the pair's safe time of impact, or tmax + 1 when
+// the pair stays safe over [0, tmax]. Requires d(x) > xi (checked by the caller).
+double additive_ccd(Vector12d x, Vector12d dx, bool edge_edge, double xi, double tmax,
+                    double eta, int max_iterations) {
+  const auto d2 = [edge_edge](const Vector12d& y) {
+    return edge_edge ? edge_edge_distance2(y.segment<3>(0), y.segment<3>(3), y.segment<3>(6),
+                                           y.segment<3>(9))
+                     : point_triangle_distance2(y.segment<3>(0), y.segment<3>(3),
+                                                y.segment<3>(6), y.segment<3>(9));
+  };
+  const Vector3d mean = 0.25 * (dx.segment<3>(0) + dx.segment<3>(3) + dx.segment<3>(6) +
+                                dx.segment<3>(9));
+  double n[4];
+  for (int k = 0; k < 4; ++k) {
+    dx.segment<3>(3 * k) -= mean;
+    n[k] = dx.segment<3>(3 * k).norm();
+  }
+  const double lp = edge_edge ? std::max(n[0], n[1]) + std::max(n[2], n[3])
+                              : n[0] + std::max({n[1], n[2], n[3]});
+  if (!(lp > 0.0)) return tmax + 1.0;  // no relative motion: the distance is constant
+  double d = std::sqrt(d2(x));
+  // The gap d - xi is evaluated as (d^2 - xi^2) / (d + xi), the paper's form.
+  double gap = (d * d - xi * xi) / (d + xi);
+  const double target = (1.0 - eta) * gap;
+  double t = 0.0;
+  for (int it = 0; it < max_iterations; ++it) {
+    const double tl = eta * gap / lp;
+    x += tl * dx;
+    d = std::sqrt(d2(x));
+    gap = (d * d - xi * xi) / (d + xi);
+    if (t > 0.0 && gap < target) return t;
+    t += tl;
+    if (t > tmax) return tmax + 1.0;
+  }
+  return t;  // iteration cap: t is still safe (see header)
+}
+
+}  // namespace
+
+double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                         const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                         const CcdOptions& options) {
+  const int nv = mesh.num_nodes();
+  ViolationList vl("max_safe_fraction");
+  if (x0.size() != 3 * nv)
+    vl.add("x0", "size " + std::to_string(x0.size()), "must be 3 * #V = " + std::to_string(3 * nv));
+  if (x1.size() != 3 * nv)
+    vl.add("x1", "size " + std::to_string(x1.size()), "must be 3 * #V = " + std::to_string(3 * nv));
+  if (x0.size() == 3 * nv && !x0.allFinite()) vl.add("x0", "non-finite entries", "must be finite (m)");
+  if (x1.size() == 3 * nv && !x1.allFinite()) vl.add("x1", "non-finite entries", "must be finite (m)");
+  vl.require_non_negative("min_separation_m", min_separation_m, "m");
+  if (!(options.conservative_rescaling > 0 && options.conservative_rescaling < 1))
+    vl.add("options.conservative_rescaling", format_number(options.conservative_rescaling),
+           "must be in (0, 1)");
+  if (options.max_iterations < 1)
+    vl.add("options.max_iterations", std::to_string(options.max_iterations), "must be >= 1");
+  vl.throw_if_any();
+
+  const Eigen::MatrixX3i& F = mesh.triangles();
+  const Eigen::MatrixX2i& E = mesh.edges();
+  const double r = 0.5 * min_separation_m;
+  std::vector<Aabb> vb(nv), fb(F.rows()), eb(E.rows());
+  const auto P0 = [&](int i) { return Vector3d(x0.segment<3>(3 * i)); };
+  const auto P1 = [&](int i) { return Vector3d(x1.segment<3>(3 * i)); };
+  for (int i = 0; i < nv; ++i) {
+    vb[i].extend(P0(i));
+    vb[i].extend(P1(i));
+    vb[i].inflate(r);
+  }
+  for (int f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      fb[f].extend(P0(F(f, k)));
+      fb[f].extend(P1(F(f, k)));
+    }
+    fb[f].inflate(r);
+  }
+  for (int e = 0; e < E.rows(); ++e) {
+    for (int k = 0; k < 2; ++k) {
+      eb[e].extend(P0(E(e, k)));
+      eb[e].extend(P1(E(e, k)));
+    }
+    eb[e].inflate(r);
+  }
+  double t = 1.0;
+  const double eta = options.conservative_rescaling;
+  const auto run = [&](const int (&nodes)[4], bool ee) {
+    Vector12d x, dx;
+    for (int k = 0; k < 4; ++k) {
+      x.segment<3>(3 * k) = P0(nodes[k]);
+      dx.segment<3>(3 * k) = P1(nodes[k]) - P0(nodes[k]);
+    }
+    const double d0 = std::sqrt(
+        ee ? edge_edge_distance2(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9))
+           : point_triangle_distance2(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6),
+                                      x.segment<3>(9)));
+    if (!(d0 > min_separation_m))
+      throw SimulationError(
+          std::string("max_safe_fraction: the start state x0 already has ") +
+          (ee ? "edges (" : "node ") + std::to_string(nodes[0]) +
+          (ee ? "-" + std::to_string(nodes[1]) + ") and (" : " and triangle (") +
+          std::to_string(ee ? nodes[2] : nodes[1]) + "-" + std::to_string(ee ? nodes[3] : nodes[2]) +
+          (ee ? "" : "-" + std::to_string(nodes[3])) + ") at distance " + format_number(d0) +
+          " m <= min_separation_m = " + format_number(min_separation_m) + " m");
+    // Only pairs that could end before the current minimum matter: tmax = t.
+    const double toi = additive_ccd(x, dx, ee, min_separation_m, t, eta, options.max_iterations);
+    if (toi <= t) t = toi;
+  };
+  std::vector<std::pair<int, int>> pairs;
+  overlapping_box_pairs(vb, fb, pairs);
+  for (const auto& [v, f] : pairs) {
+    if (F(f, 0) == v || F(f, 1) == v || F(f, 2) == v) continue;
+    const int nodes[4] = {v, F(f, 0), F(f, 1), F(f, 2)};
+    run(nodes, false);
+  }
+  overlapping_box_pairs(eb, pairs);
+  for (const auto& [a, b] : pairs) {
+    const int nodes[4] = {E(a, 0), E(a, 1), E(b, 0), E(b, 1)};
+    if (nodes[0] == nodes[2] || nodes[0] == nodes[3] || nodes[1] == nodes[2] || nodes[1] == nodes[3])
+      continue;
+    run(nodes, true);
+  }
+  return t;
+}
+
+}  // namespace fabricdrape

@@ -1,0 +1,51 @@
+// Continuous collision detection of a cloth against itself along a linear step x0 -> x1.
+//
+// Additive CCD (Li et al. 2021, "Codimensional Incremental Potential Contact", ACM TOG 40(4),
+// sec. 5, Algorithm 1). For one pair (point-triangle or edge-edge) with displacements p_i:
+//  1. Remove the mean displacement (a common translation changes no distance) and bound the
+//     rate at which the distance can shrink: l_p = |p_0| + max(|p_1|, |p_2|, |p_3|) for a
+//     point and a triangle, max(|p_0|, |p_1|) + max(|p_2|, |p_3|) for two edges (the distance
+//     between two convex combinations changes by at most that per unit t).
+//  2. From t = 0, advance by t_l = eta (d - xi) / l_p (d the current distance, xi the
+//     minimum separation), which cannot bring the gap d - xi below (1 - eta) of its current
+//     value; re-evaluate d and repeat until the gap falls below (1 - eta) times the initial
+//     gap (then the previous t is returned as the pair's time of impact) or t exceeds 1.
+// The gap stays > 0 on [0, t] by construction (conservative, no root finding, robust for
+// any motion), and eta = 0.9 is the paper's and the IPC toolkit's choice: each step covers
+// 90 % of the provable safe distance and the pair stops at 10 % of its initial gap, so the
+// returned fraction leaves every pair with a gap of at least 0.1 x its gap at x0 within one
+// further barrier-driven Newton step. max_safe_fraction is the minimum over all pairs whose
+// swept boxes (both states, inflated by xi/2) overlap.
+//
+// A pair whose iteration count reaches max_iterations (a fast tangential slide at a tiny gap
+// needs about |p| / (eta gap) steps) returns the t reached so far, which is safe; the step is
+// then shorter than it could be, never unsafe.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "fabricdrape/cloth/cloth_mesh.hpp"
+
+namespace fabricdrape {
+
+/// Options of the additive CCD.
+struct CcdOptions {
+  /// eta in (0, 1): step fraction of the safe distance and 1 - target gap fraction (0.9:
+  /// Li et al. 2021, Algorithm 1).
+  double conservative_rescaling = 0.9;
+  /// Iteration cap per pair (>= 1); on reaching it the pair's current safe t is used.
+  int max_iterations = 100000;
+};
+
+/// The largest fraction t in (0, 1] (conservatively, by additive CCD) such that along
+/// x(s) = x0 + s (x1 - x0), s in [0, t], no non-adjacent point-triangle or edge-edge pair of
+/// `mesh` comes closer than `min_separation_m`. x0, x1: packed positions (3 #V, m).
+/// Returns 1 when the whole step is safe. Throws InvalidInput for wrong sizes, non-finite
+/// positions, min_separation_m < 0 or bad options (all violations at once), and
+/// SimulationError naming the pair when x0 itself has a pair at distance <= min_separation_m
+/// (then no t > 0 is safe).
+double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                         const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                         const CcdOptions& options = {});
+
+}  // namespace fabricdrape

@@ -1,0 +1,183 @@
+// Tests of the additive CCD along linear steps: two triangles passing through each other in
+// one step, a tangential slide at constant distance, random steps of two small sheets checked
+// against a dense sampling of the path with brute-force distances, and input refusal.
+#include "fabricdrape/collision/ccd.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+#include "fabricdrape/collision/primitive_distance.hpp"
+#include "fabricdrape/common/error.hpp"
+
+using namespace fabricdrape;
+using Eigen::Vector3d;
+
+namespace {
+
+// Several disjoint single-panel pieces in one ClothMesh: here two rectangles (na, nb nodes).
+ClothMesh two_pieces(const ClothMesh& a, const ClothMesh& b) {
+  const int na = a.num_nodes(), fa = a.num_triangles(), fb = b.num_triangles();
+  Eigen::MatrixX3i F(fa + fb, 3);
+  F.topRows(fa) = a.triangles();
+  F.bottomRows(fb) = b.triangles().array() + na;
+  ClothMesh::Corners R(fa + fb, 6);
+  R.topRows(fa) = a.rest_material_m();
+  R.bottomRows(fb) = b.rest_material_m();
+  std::vector<int> panel(fa + fb, 0);
+  for (int f = fa; f < fa + fb; ++f) panel[f] = 1;
+  return ClothMesh(na + b.num_nodes(), F, R, panel, {Panel{"a", 0}, Panel{"b", 0}});
+}
+
+// Two single triangles (nodes 0-2 and 3-5).
+ClothMesh two_triangles() {
+  Eigen::MatrixX3i F(2, 3);
+  F << 0, 1, 2, 3, 4, 5;
+  ClothMesh::Corners R(2, 6);
+  R << 0, 0, 0.02, 0, 0, 0.02, 0, 0, 0.02, 0, 0, 0.02;
+  return ClothMesh(6, F, R, {0, 1}, {Panel{"a", 0}, Panel{"b", 0}});
+}
+
+// Brute-force minimum distance over all non-adjacent pairs (no broad phase).
+double min_distance(const ClothMesh& m, const Eigen::VectorXd& x) {
+  const auto X = [&](int i) { return Vector3d(x.segment<3>(3 * i)); };
+  const auto& F = m.triangles();
+  const auto& E = m.edges();
+  double best = 1e300;
+  for (int v = 0; v < m.num_nodes(); ++v)
+    for (int f = 0; f < m.num_triangles(); ++f)
+      if (F(f, 0) != v && F(f, 1) != v && F(f, 2) != v)
+        best = std::min(best, point_triangle_distance2(X(v), X(F(f, 0)), X(F(f, 1)), X(F(f, 2))));
+  for (int a = 0; a < m.num_edges(); ++a)
+    for (int b = a + 1; b < m.num_edges(); ++b)
+      if (E(a, 0) != E(b, 0) && E(a, 0) != E(b, 1) && E(a, 1) != E(b, 0) && E(a, 1) != E(b, 1))
+        best = std::min(best, edge_edge_distance2(X(E(a, 0)), X(E(a, 1)), X(E(b, 0)), X(E(b, 1))));
+  return std::sqrt(best);
+}
+
+}  // namespace
+
+TEST(Ccd, TrianglesPassingThroughEachOther) {
+  // Triangle B (node 3-5) drops from 5 mm above triangle A to 5 mm below it in one step
+  // (with a small tilt and lateral shift). xi = 1 mm. Exact first contact at distance xi is
+  // at t = 0.4 for the flat part; additive CCD stops when the gap is 10 % of the initial
+  // one: t in [0.3, 0.4], and the state at t is separated by > xi (brute force).
+  const ClothMesh m = two_triangles();
+  Eigen::VectorXd x0(18), x1(18);
+  x0 << 0, 0, 0, 0.02, 0, 0, 0, 0, 0.02,            // A in y = 0
+      0.004, 0.005, 0.003, 0.014, 0.005, 0.004, 0.005, 0.005, 0.013;  // B 5 mm above
+  x1 = x0;
+  for (int i = 3; i < 6; ++i) {
+    x1[3 * i + 1] -= 0.010;
+    x1[3 * i] += 0.001;
+  }
+  const double xi = 1e-3;
+  const double t = max_safe_fraction(m, x0, x1, xi);
+  EXPECT_LT(t, 1.0);
+  EXPECT_GE(t, 0.3);
+  EXPECT_LE(t, 0.4);
+  const Eigen::VectorXd xt = x0 + t * (x1 - x0);
+  EXPECT_GT(min_distance(m, xt), xi);
+  std::cout << "[ measured ] pass-through: t = " << t << ", distance at t "
+            << min_distance(m, xt) * 1e3 << " mm\n";
+  // Eta 0.5 is more cautious (stops at 50 % of the initial gap, exact time 0.2 there).
+  CcdOptions o;
+  o.conservative_rescaling = 0.5;
+  const double t5 = max_safe_fraction(m, x0, x1, xi, o);
+  EXPECT_LE(t5, 0.21);
+  EXPECT_GT(min_distance(m, x0 + t5 * (x1 - x0)), xi);
+}
+
+TEST(Ccd, TangentialSlideAtConstantDistance) {
+  // A small sheet sliding 3 cm sideways 3 mm above a larger one (xi = 1 mm): fraction 1.
+  const ClothMesh a = make_rectangle(0.1, 0.1, 6, 6), b = make_rectangle(0.03, 0.03, 4, 4);
+  const ClothMesh m = two_pieces(a, b);
+  Eigen::VectorXd x0(3 * m.num_nodes());
+  for (int i = 0; i < a.num_nodes(); ++i)
+    x0.segment<3>(3 * i) = Vector3d(a.pattern_uv_m()(i, 0), 0, a.pattern_uv_m()(i, 1));
+  for (int i = 0; i < b.num_nodes(); ++i)
+    x0.segment<3>(3 * (a.num_nodes() + i)) =
+        Vector3d(0.021 + b.pattern_uv_m()(i, 0), 0.003, 0.033 + b.pattern_uv_m()(i, 1));
+  Eigen::VectorXd x1 = x0;
+  for (int i = a.num_nodes(); i < m.num_nodes(); ++i) {
+    x1[3 * i] += 0.03;
+    x1[3 * i + 2] += 0.01;
+  }
+  EXPECT_EQ(max_safe_fraction(m, x0, x1, 1e-3), 1.0);
+  // No motion at all: fraction 1.
+  EXPECT_EQ(max_safe_fraction(m, x0, x0, 1e-3), 1.0);
+}
+
+TEST(Ccd, RandomStepsAgainstDenseSampling) {
+  // 40 random steps of a 3 x 3-node sheet (2 cm) over a 4 x 4-node sheet (3 cm): start
+  // separated (random heights 2-6 mm, tilts), random displacements up to 1.5 cm per node.
+  // Sampling [0, t] at 2000 points finds no pair closer than xi = 1 mm (brute force), and t
+  // is never later than the first sampled violation on [0, 1].
+  const ClothMesh a = make_rectangle(0.03, 0.03, 4, 4), b = make_rectangle(0.02, 0.02, 3, 3);
+  const ClothMesh m = two_pieces(a, b);
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> U(-1, 1), H(0.002, 0.006);
+  const double xi = 1e-3;
+  int cut = 0;
+  double worst_ratio = 1.0;
+  for (int trial = 0; trial < 40; ++trial) {
+    Eigen::VectorXd x0(3 * m.num_nodes()), x1;
+    for (int i = 0; i < a.num_nodes(); ++i)
+      x0.segment<3>(3 * i) =
+          Vector3d(a.pattern_uv_m()(i, 0), 0.0005 * U(rng), a.pattern_uv_m()(i, 1));
+    const double y = H(rng), sx = 0.003 * U(rng), sz = 0.003 * U(rng);
+    for (int i = 0; i < b.num_nodes(); ++i)
+      x0.segment<3>(3 * (a.num_nodes() + i)) = Vector3d(
+          0.005 + b.pattern_uv_m()(i, 0), y + sx * b.pattern_uv_m()(i, 0) / 0.02 + 0.0003 * U(rng),
+          0.005 + b.pattern_uv_m()(i, 1) + sz);
+    if (!(min_distance(m, x0) > xi)) continue;
+    x1 = x0;
+    for (int i = 0; i < m.num_nodes(); ++i)
+      x1.segment<3>(3 * i) += 0.015 * Vector3d(U(rng), U(rng), U(rng));
+    const double t = max_safe_fraction(m, x0, x1, xi);
+    ASSERT_GT(t, 0.0);
+    ASSERT_LE(t, 1.0);
+    const int n = 2000;
+    double first_violation = 2.0;
+    for (int k = 0; k <= n; ++k) {
+      const double s = double(k) / n;
+      if (min_distance(m, x0 + s * (x1 - x0)) <= xi) {
+        first_violation = s;
+        break;
+      }
+    }
+    EXPECT_LE(t, first_violation) << trial;
+    for (int k = 0; k <= 200; ++k) {  // the path up to t itself, densely
+      const double s = t * k / 200;
+      EXPECT_GT(min_distance(m, x0 + s * (x1 - x0)), xi) << trial << " s " << s;
+    }
+    if (first_violation <= 1.0) {
+      ++cut;
+      worst_ratio = std::min(worst_ratio, t / first_violation);
+    }
+  }
+  EXPECT_GT(cut, 5);  // enough steps actually collide for the test to mean something
+  std::cout << "[ measured ] random CCD: " << cut << " colliding steps, smallest t / first "
+            << "sampled violation = " << worst_ratio << "\n";
+}
+
+TEST(Ccd, BadInputsAreRefused) {
+  const ClothMesh m = two_triangles();
+  Eigen::VectorXd x0(18), x1(18);
+  x0 << 0, 0, 0, 0.02, 0, 0, 0, 0, 0.02, 0.004, 0.0005, 0.003, 0.014, 0.0005, 0.004, 0.005,
+      0.0005, 0.013;
+  x1 = x0;
+  EXPECT_THROW(max_safe_fraction(m, x0, x1, 1e-3), SimulationError);  // starts at 0.5 mm
+  EXPECT_THROW(max_safe_fraction(m, x0, Eigen::VectorXd::Zero(3), -1.0), InvalidInput);
+  x1[0] = std::nan("");
+  try {
+    CcdOptions o;
+    o.conservative_rescaling = 1.0;
+    max_safe_fraction(m, x0, x1, -1.0, o);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(e.violations().size(), 3u);
+  }
+}
