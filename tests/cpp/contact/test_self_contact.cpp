@@ -16,6 +16,7 @@
 #include <set>
 
 #include "fabricdrape/collision/primitive_distance.hpp"
+#include "fabricdrape/collision/self_intersection.hpp"
 #include "fabricdrape/common/error.hpp"
 
 using namespace fabricdrape;
@@ -407,7 +408,10 @@ TEST(SelfContact, TimingsFiftyByFifty) {
               << c.edge_edge.size() << " EE candidates, " << pairs.size()
               << " active; candidates " << ms(t0, t1) << " ms, value+gradient " << ms(t1, t2)
               << " ms, Hessian " << ms(t2, t3) << " ms; E = " << E << " J\n";
-    if (std::string(label) == "folded") EXPECT_GT(pairs.size(), 1000u);
+    if (std::string(label) == "folded") {
+      EXPECT_GT(pairs.size(), 1000u);
+      EXPECT_EQ(count_self_intersections(m, x), 0);  // admissible here is also intersection-free
+    }
     if (std::string(label) == "flat") EXPECT_EQ(pairs.size(), 0u);
   }
 }
