@@ -38,6 +38,9 @@ DRESS_FORM_PARTS = ("torso", "neck", "stand")
 
 #: Arm abduction of the A-pose, degrees from vertical.
 ARM_ABDUCTION_DEG = 37.0
+#: Horizontal gap (m) the generator keeps between the arms and the torso at the armpit
+#: and bust levels.
+ARM_CLEARANCE_M = 0.035
 #: Marching-cubes grid step (m): about 1.3 cm triangles, 20-30k triangles for a body.
 GRID_STEP_M = 0.0125
 
@@ -164,6 +167,20 @@ class _Builder:
         station(y_armpit, "armpit", 1.0 * s["bust_girth"])
         self.armpit_height_m = y_armpit
         a_sh = 0.5 * sw - (0.035 if body else 0.012)
+        if body:
+            # Shoulder joint at the acromion, moved out if needed so that the arm's inner
+            # surface clears the torso by ARM_CLEARANCE_M at the armpit and bust levels (a
+            # wide chest with narrow shoulders would otherwise touch the arms); the shoulder
+            # section then widens with it so the arm stays attached.
+            th = math.radians(ARM_ABDUCTION_DEG)
+            r_in = 1.05 * m["upper_arm_girth"] * 0.01 / (2 * math.pi) / math.cos(th)
+            s_y = y_sh_station + 0.005
+            cup = max(m["bust_girth"] - m["underbust_girth"], 2.0) * 0.01
+            a_bust = st[_TORSO_GIRTHS.index("bust_girth") + 1][1]
+            widths = [(y_armpit, st[-1][1]), (y["bust_height"], max(a_bust, 0.5 * a_bust + 0.055 + 0.12 * cup))]
+            need = max(w + ARM_CLEARANCE_M + r_in - (s_y - yy) * math.tan(th) for yy, w in widths)
+            self.shoulder_x = max(0.5 * sw - 0.012, need)
+            a_sh = max(a_sh, self.shoulder_x - 0.023)
         depth = 0.55 * s["bust_girth"]
         st.append([y_sh_station, a_sh, 0.50 / 0.55 * depth, 0.56 / 0.55 * depth, 2.6, -0.004 * H])
         cap_top = 0.75 * (y["neck_height"] - y_sh_station)
@@ -233,7 +250,7 @@ class _Builder:
             d = np.array([side * math.sin(th), -math.cos(th), 0.0])
             fwd = math.radians(8.0)  # forearm bent slightly forward
             d2 = np.array([side * math.sin(th) * math.cos(fwd), -math.cos(th) * math.cos(fwd), math.sin(fwd)])
-            S = np.array([side * (0.5 * sw - 0.012), y_sh_station + 0.005, zc_sh])
+            S = np.array([side * self.shoulder_x, y_sh_station + 0.005, zc_sh])
             E = S + 0.54 * L * d
             W = E + 0.46 * L * d2
             chain = [(S, 1.05 * r_ua), (S + 0.45 * 0.54 * L * d, r_ua), (E, 0.8 * r_ua),
