@@ -22,7 +22,8 @@ DEBS=(build-essential cmake ninja-build git pkg-config python3 python3-dev pytho
       libsuitesparse-dev libopenblas0-pthread  # CHOLMOD for the Newton matrix, fast BLAS
       libegl1 libgl1-mesa-dri libosmesa6)  # headless rendering: Mesa EGL, OSMesa fallback
 PY_DEPS=("pybind11>=3,<4" "numpy>=1.26" "pytest>=7" "scikit-build-core>=0.10"
-         "vtk>=9.4,<10" "pillow>=10")
+         "vtk>=9.4,<10" "pillow>=10"
+         "scikit-image>=0.22")  # marching cubes of the mannequin generator
 
 # --- Debian packages --------------------------------------------------------------------------
 missing=()
