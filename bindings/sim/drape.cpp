@@ -40,6 +40,7 @@ void define_drape(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("step_s", &ImplicitEulerOptions::step_s)
       .def_readwrite("newton_tolerance_m_s", &ImplicitEulerOptions::newton_tolerance_m_s)
+      .def_readwrite("newton_rtol", &ImplicitEulerOptions::newton_rtol)
       .def_readwrite("max_newton_iterations", &ImplicitEulerOptions::max_newton_iterations);
   py::class_<DrapeOptions>(m, "DrapeOptions")
       .def(py::init<>())

@@ -110,7 +110,9 @@ struct ImplicitEuler::Impl {
       alpha *= 2.0;  // the alpha that was accepted
       v_new.swap(v_try);
       F.swap(F_try);
-      if (alpha == 1.0 && dv.lpNorm<Eigen::Infinity>() <= options.newton_tolerance_m_s) {
+      const double tol = options.newton_tolerance_m_s +
+                         options.newton_rtol * v_new.lpNorm<Eigen::Infinity>();
+      if (alpha == 1.0 && dv.lpNorm<Eigen::Infinity>() <= tol) {
         x = x + h * v_new;
         v = v_new;
         t = t1;
@@ -124,7 +126,7 @@ struct ImplicitEuler::Impl {
     ++stats.nonlinear_convergence_failures;
     fail(h, "Newton did not converge in " + std::to_string(options.max_newton_iterations) +
                 " iterations (tolerance " + format_number(options.newton_tolerance_m_s) +
-                " m/s)");
+                " m/s + " + format_number(options.newton_rtol) + " * max|v|)");
   }
 };
 
@@ -139,6 +141,7 @@ ImplicitEuler::ImplicitEuler(SecondOrderProblem& problem, double t0_s,
   violations.require_positive("options.step_s", options.step_s, "s");
   violations.require_positive("options.newton_tolerance_m_s", options.newton_tolerance_m_s,
                               "m/s");
+  violations.require_non_negative("options.newton_rtol", options.newton_rtol, "");
   if (options.max_newton_iterations <= 0)
     violations.add("options.max_newton_iterations",
                    std::to_string(options.max_newton_iterations), "must be > 0");

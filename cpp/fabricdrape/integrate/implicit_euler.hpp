@@ -15,9 +15,14 @@ namespace fabricdrape {
 /// Settings of ImplicitEuler.
 struct ImplicitEulerOptions {
   double step_s = 1e-3;                  ///< fixed step h, > 0, s
-  /// Newton stops when the update satisfies max_i |dv_i| <= newton_tolerance_m_s (> 0, m/s).
-  /// The resulting position error per step is at most h times this.
-  double newton_tolerance_m_s = 1e-9;
+  /// Newton stops when the update satisfies
+  ///   max_i |dv_i| <= newton_tolerance_m_s + newton_rtol * max_i |v_i|
+  /// (tolerance > 0, m/s; rtol >= 0). The resulting position error per step is at most h
+  /// times the right-hand side. The relative part keeps the test meaningful for a cloth
+  /// falling at metres per second, where an absolute 1e-9 m/s is below rounding of the
+  /// Newton matrix's solve and Newton could not stop.
+  double newton_tolerance_m_s = 1e-6;
+  double newton_rtol = 1e-5;  ///< dimensionless, >= 0
   int max_newton_iterations = 20;        ///< > 0; more means SimulationError
 };
 

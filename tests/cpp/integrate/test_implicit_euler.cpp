@@ -22,6 +22,7 @@ ImplicitEulerOptions with_step(double h) {
   ImplicitEulerOptions o;
   o.step_s = h;
   o.newton_tolerance_m_s = 1e-12;
+  o.newton_rtol = 0.0;  // the absolute test only, as these tests were written for
   return o;
 }
 
