@@ -169,6 +169,9 @@ class Run:
             "nodes": int(self.model.num_nodes),
             "triangles": int(len(self.F)),
             "max_penetration_m": float(self.model.max_penetration_m(x, obst)) if obst else 0.0,
+            # intersecting triangle pairs of the cloth (exact, CGAL); self-collision is not
+            # simulated yet, so a folded drape can report pairs here
+            "self_intersections": int(_core.count_self_intersections(V, self.F)),
             "max_strain": float(strains.max_strain),
             "mean_strain": float(strains.mean_strain),
             "kinetic_energy_J": self.drape.kinetic_energy_J(),

@@ -25,7 +25,8 @@ def test_sphere_writes_every_output(tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     for key in ("sim_time_s", "wall_time_s", "steps", "rhs_evals", "jacobian_evals",
                 "factorizations", "nodes", "triangles", "max_penetration_m", "max_strain",
-                "mean_strain", "kinetic_energy_J", "at_rest", "folds", "drape_area_ratio"):
+                "mean_strain", "kinetic_energy_J", "at_rest", "folds", "drape_area_ratio",
+                "self_intersections"):
         assert key in m, key
     assert m["nodes"] == 121 and m["triangles"] == 200
     assert m["max_penetration_m"] == 0.0
