@@ -542,6 +542,16 @@ void BendingEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
   }
 }
 
+void BendingEnergy::hinge_jacobian(const Element& el, const std::vector<HingeState>& hs,
+                                   Mat36x9& J) const {
+  // Column k: d psi_k / dx over the element's node slots (psi = g(theta/2), chain rule).
+  J.setZero();
+  for (int k = 0; k < el.num_hinges; ++k) {
+    const HingeState& s = hs[el.hinge[k]];
+    for (int q = 0; q < 4; ++q) J.block<3, 1>(3 * el.slot[k][q], k) = s.dps * s.grad.segment<3>(3 * q);
+  }
+}
+
 void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
                                 bool project_psd) const {
   check_x(x);
@@ -549,19 +559,14 @@ void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Trip
   eval_hinges(x.data(), true, hs);
   std::vector<double> m;
   if (!project_psd) moments(hs, m);
-  Eigen::Matrix<double, 36, 9> J;
+  Mat36x9 J;
   Mat36 H;
   Vec12 gth;
   Mat12 hth;
   std::vector<double> acc(9 * block_row_.size(), 0.0);  // 3x3 blocks, column-major
   for (const Element& el : elements_) {
     const int nn = el.num_nodes;
-    J.setZero();
-    for (int k = 0; k < el.num_hinges; ++k) {
-      const HingeState& s = hs[el.hinge[k]];
-      for (int q = 0; q < 4; ++q)
-        J.block<3, 1>(3 * el.slot[k][q], k) = s.dps * s.grad.segment<3>(3 * q);
-    }
+    hinge_jacobian(el, hs, J);
     H.topLeftCorner(3 * nn, 3 * nn).noalias() =
         J.topRows(3 * nn) * el.K * J.topRows(3 * nn).transpose();
     if (!project_psd) {
@@ -599,17 +604,12 @@ void BendingEnergy::add_hessian_node_blocks(const Eigen::Ref<const Eigen::Vector
   check_x(x);
   std::vector<HingeState> hs;
   eval_hinges(x.data(), true, hs);
-  Eigen::Matrix<double, 36, 9> J;
+  Mat36x9 J;
   Eigen::Matrix<double, 3, 9> JaK;
   std::vector<double> acc(9 * static_cast<size_t>(num_nodes_), 0.0);  // per node, col-major
   for (const Element& el : elements_) {
     const int nn = el.num_nodes;
-    J.setZero();
-    for (int k = 0; k < el.num_hinges; ++k) {
-      const HingeState& s = hs[el.hinge[k]];
-      for (int q = 0; q < 4; ++q)
-        J.block<3, 1>(3 * el.slot[k][q], k) = s.dps * s.grad.segment<3>(3 * q);
-    }
+    hinge_jacobian(el, hs, J);
     // Diagonal 3x3 blocks of the Gauss-Newton Hessian J K J^T: J_a K J_a^T per node slot a.
     for (int a = 0; a < nn; ++a) {
       JaK.noalias() = J.block<3, 9>(3 * a, 0) * el.K;

@@ -91,6 +91,7 @@ class BendingEnergy : public EnergyTerm {
   using Mat3x9 = Eigen::Matrix<double, 3, 9>;
   using Vec36 = Eigen::Matrix<double, 36, 1>;
   using Mat36 = Eigen::Matrix<double, 36, 36>;
+  using Mat36x9 = Eigen::Matrix<double, 36, 9>;
   using Vec12 = Eigen::Matrix<double, 12, 1>;
   using Mat12 = Eigen::Matrix<double, 12, 12>;
 
@@ -123,6 +124,8 @@ class BendingEnergy : public EnergyTerm {
   // on a collapsed or non-finite hinge.
   void eval_hinges(const double* x, bool grad, std::vector<HingeState>& hs) const;
   void gather_psi(const Element& e, const std::vector<HingeState>& hs, Vec9& psi) const;
+  // J = d psi / dx of the element's hinges (36 x 9, zero beyond its nodes and hinges).
+  void hinge_jacobian(const Element& e, const std::vector<HingeState>& hs, Mat36x9& J) const;
   // m_e = dE/dpsi_e summed over the elements, #hinges.
   double moments(const std::vector<HingeState>& hs, std::vector<double>& m) const;
   void check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const;
