@@ -96,16 +96,20 @@ bool ClothProblem::stiffness_changed(const std::vector<double>& k, double h) con
   // Jacobian itself. How much too stiff matters is set by the Newton matrix
   // M - gamma C - gamma^2 K (gamma <= h): along a node whose evaluated stiffness exceeds
   // today's by dk, the simplified Newton iteration contracts by at most
-  // dk h^2 / (m + dk h^2) per iteration, so it is stale when dk h^2 > m_i (contraction
-  // worse than 1/2). Renewing on every change of the contact set instead cost a Jacobian on
-  // most steps of a landing cloth (1,003 forced of 1,299 Jacobians over the 1,874 steps of
-  // the seed's Example 1 with a criterion that ignored h).
+  // rho = dk h^2 / (m + dk h^2) per iteration; it is stale when dk h^2 > m_i (rho > 1/2).
+  // Measured on the seed's Example 1 (50 x 50 nodes, 0.3 s): renewing at dk h^2 > m took
+  // 385 steps and 211 Jacobians, at > 4 m 215 steps and 123 Jacobians, never 192 and 103,
+  // but with 4 m a 13 x 13 cloth on a sphere no longer came to rest in 8 s (RMS speed
+  // 3.2 mm/s, a net force of 1.5 node weights), so the looser Newton matrix does leave wrong
+  // iterates behind; renewing on every change of the contact set cost a Jacobian on most
+  // steps.
   if (k.size() != jacobian_contact_stiffness_.size()) return true;
   const Eigen::VectorXd& m = scene_.model().masses_kg();
   const size_t per_node = m.size() > 0 ? k.size() / static_cast<size_t>(m.size()) : 1;
   for (size_t i = 0; i < k.size(); ++i) {
     const double dk = jacobian_contact_stiffness_[i] - k[i];
-    if (dk * h * h > m(static_cast<Eigen::Index>(i / per_node))) return true;
+    if (dk * h * h > kStaleContactStiffnessRatio * m(static_cast<Eigen::Index>(i / per_node)))
+      return true;
   }
   return false;
 }

@@ -10,6 +10,10 @@
 
 namespace fabricdrape {
 
+/// A loosened contact makes the Jacobian stale when (stiffness excess) * h^2 exceeds this
+/// times the node's mass (ClothProblem::stiffness_changed() says why 1).
+inline constexpr double kStaleContactStiffnessRatio = 1.0;
+
 class ClothProblem : public SecondOrderProblem {
  public:
   /// `scene` must outlive the problem; `state` is a State of scene.system() (initial_state()).
@@ -33,7 +37,8 @@ class ClothProblem : public SecondOrderProblem {
                         const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
 
   /// True when the contact stiffness of some (node, obstacle) pair in the last Jacobian
-  /// exceeds that at the last accepted state by dk with dk h^2 > m_i (h the last step): a
+  /// exceeds that at the last accepted state by dk with dk h^2 > kStaleContactStiffnessRatio
+  /// m_i (h the last step): a
   /// contact has loosened or been released enough to matter in the Newton matrix
   /// (stiffness_changed() says why only that direction).
   bool jacobian_stale() const override { return stale_; }
