@@ -69,5 +69,19 @@ void define_cloth_model(py::module_& m) {
       .def("normal_force_N", [](const ClothModel& c, const Eigen::VectorXd& x,
                                 const std::vector<PosedObstacle>& obst) {
         return c.barrier(obst).normal_force_N(x);
-      }, py::arg("x_m"), py::arg("obstacles"), "#V contact normal force per node, N");
+      }, py::arg("x_m"), py::arg("obstacles"), "#V contact normal force per node, N")
+      .def("forces", [](const ClothModel& c, const Eigen::VectorXd& x, const Eigen::VectorXd& v,
+                        const std::vector<PosedObstacle>& obst) {
+        Eigen::VectorXd F(x.size());
+        c.forces(x, v, obst, F);
+        return F;
+      }, py::arg("x_m"), py::arg("v_m_s"), py::arg("obstacles"),
+           "total force on the nodes (3 #V, N); x must be admissible")
+      .def("contact_forces", [](const ClothModel& c, const Eigen::VectorXd& x,
+                                const Eigen::VectorXd& v, const std::vector<PosedObstacle>& obst) {
+        Eigen::VectorXd F;
+        c.contact_forces(x, v, obst, F);
+        return F;
+      }, py::arg("x_m"), py::arg("v_m_s"), py::arg("obstacles"),
+           "barrier + friction + contact damping force on the nodes (3 #V, N)");
 }

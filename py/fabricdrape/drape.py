@@ -47,7 +47,12 @@ class EngineOptions:
     alpha_1_s: float = 0.5             #: mass-proportional (air) damping, 1/s
     membrane_beta_s: float = 1e-4      #: membrane strain-rate damping, s
     rest_speed_m_s: float = 2e-3       #: at rest: RMS node speed below this, m/s
-    rest_force: float = 2e-2           #: at rest: max |F_i| / (m_i g) below this
+    rest_force: float = 2e-2           #: at rest: max |F_i| / (m_i g + |contact_i|) below this
+    # The settling phase of to-rest runs (docs/engine.md, "At rest"):
+    settle_alpha_1_s: float = 5.0             #: mass-proportional damping, 1/s
+    settle_rtol: float = 1e-5                 #: CVODE relative tolerance
+    settle_atol_position_m: float = 1e-7      #: CVODE absolute tolerance on positions, m
+    settle_atol_velocity_m_s: float = 1e-3    #: CVODE absolute tolerance on velocities, m/s
 
 
 @dataclass
@@ -126,6 +131,34 @@ class Run:
         self.drape = _core.Drape(self.sim, _drape_options(self.options))
         self.F = np.asarray(scene.mesh.triangles)
         self.wall_s = 0.0
+        self.t0_s = 0.0  # simulated time at which this run's drape starts
+        self.before = {"steps": 0, "rhs_evals": 0, "jacobian_evals": 0, "factorizations": 0,
+                       "forced_jacobian_updates": 0, "nonlinear_convergence_failures": 0,
+                       "error_test_failures": 0, "inadmissible_trial_states": 0,
+                       "time_in_forces_s": 0.0, "time_in_jacobians_s": 0.0,
+                       "time_in_factorization_s": 0.0, "time_in_solves_s": 0.0}
+
+    def settling(self) -> "Run":
+        """The settling phase of a to-rest run: a new Run from the positions reached, at rest
+        (zero velocities: kinetic damping), with the settle_* damping and tolerances. Its
+        time, wall time and counters continue this run's. Obstacles must be fixed."""
+        if any(any(o.velocity_m_s) for o in self.scene.obstacles):
+            raise InvalidInputError("settling: to-rest with moving obstacles is not supported")
+        o = self.options
+        opts = EngineOptions(**{**asdict(o), "alpha_1_s": o.settle_alpha_1_s, "rtol": o.settle_rtol,
+                                "atol_position_m": o.settle_atol_position_m,
+                                "atol_velocity_m_s": o.settle_atol_velocity_m_s})
+        scene = DrapeScene(**{**self.scene.__dict__, "x0_m": self.V.copy()})
+        nxt = Run(scene, opts)
+        mine = self.metrics()
+        nxt.before = {k: mine[k] for k in self.before}
+        nxt.wall_s, nxt.t0_s = self.wall_s, self.time_s
+        return nxt
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time reached, s."""
+        return self.t0_s + self.drape.time_s
 
     @property
     def V(self) -> np.ndarray:
@@ -134,7 +167,7 @@ class Run:
     def advance_to(self, t_s: float) -> None:
         t0 = time.perf_counter()
         try:
-            self.drape.advance_to(t_s)
+            self.drape.advance_to(t_s - self.t0_s)
         finally:
             self.wall_s += time.perf_counter() - t0
 
@@ -150,10 +183,7 @@ class Run:
         obst = self.drape.obstacles()
         strains = self.model.strains(x)
         flat = float(np.sum(self.scene.mesh.rest_area_m2))
-        return {
-            "status": "ok",
-            "sim_time_s": self.drape.time_s,
-            "wall_time_s": self.wall_s,
+        counters = {
             "steps": st.steps,
             "rhs_evals": st.rhs_evals,
             "jacobian_evals": st.jacobian_evals,
@@ -166,6 +196,13 @@ class Run:
             "time_in_jacobians_s": st.jacobians_time_s,
             "time_in_factorization_s": st.factorization_time_s,
             "time_in_solves_s": st.solve_time_s,
+        }
+        return {
+            "status": "ok",
+            "sim_time_s": self.time_s,
+            "wall_time_s": self.wall_s,
+            **{k: v + self.before[k] for k, v in counters.items()},
+            "settling_from_s": self.t0_s if self.t0_s > 0 else None,
             "nodes": int(self.model.num_nodes),
             "triangles": int(len(self.F)),
             "max_penetration_m": float(self.model.max_penetration_m(x, obst)) if obst else 0.0,
@@ -232,17 +269,20 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
                 bar.update(t)
             if t >= limit - 1e-12:
                 break
-            if to_rest and t >= time_s and r.at_rest():
-                break
+            if to_rest and t >= time_s:
+                if r.at_rest():
+                    break
+                if r.t0_s == 0.0:  # not at rest after the dynamic phase: settle
+                    r = r.settling()
     except SimulationError as e:
         if bar:
             bar.close()
         if out:
             write_mesh_pair(out, "last_good", r.V, r.F)
-            m = {"status": "failed", "error": str(e), "sim_time_s": r.drape.time_s,
+            m = {"status": "failed", "error": str(e), "sim_time_s": r.time_s,
                  "wall_time_s": r.wall_s}
             (out / "metrics.json").write_text(json.dumps(m, indent=2))
-        raise SimulationError(f"{scene.name}: the drape failed at t = {r.drape.time_s:.4g} s "
+        raise SimulationError(f"{scene.name}: the drape failed at t = {r.time_s:.4g} s "
                               f"(last good state kept{' in ' + str(out) if out else ''}): {e}") from None
     if bar:
         bar.close()
@@ -253,7 +293,7 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
             from .render import render_animation, render_scene
             meshes = [o.mesh for o in scene.obstacles if o.mesh is not None]
             render_scene(out / "final.png", cloth=(r.V, r.F), obstacles=meshes,
-                         title=f"{scene.name}: {scene.fabric.name}, t = {r.drape.time_s:.2f} s")
+                         title=f"{scene.name}: {scene.fabric.name}, t = {r.time_s:.2f} s")
             if frames:
                 render_animation(out / "anim.gif", frame_V, r.F, obstacles=meshes)
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2))

@@ -30,7 +30,8 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
                    help=f"simulated time, s (default {time_s}); with --to-rest the minimum")
     p.add_argument("--to-rest", action="store_true",
                    help="go on until the cloth is at rest (RMS speed < 2 mm/s and every "
-                        "node's net force < 2 %% of its weight), at most --rest-limit s")
+                        "node's net force < 2 %% of its load; after --time with settling "
+                        "damping, docs/engine.md), at most --rest-limit s")
     p.add_argument("--rest-limit", type=float, default=20.0,
                    help="longest simulated time with --to-rest, s (default 20)")
     p.add_argument("--frames", type=int, default=0,

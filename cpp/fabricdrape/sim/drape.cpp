@@ -71,14 +71,18 @@ double Drape::rms_speed_m_s() const {
 }
 
 double Drape::max_relative_force() const {
-  SimTK::State s = problem_->accepted_state();
-  scene_.system().realize(s, SimTK::Stage::Dynamics);
-  const Eigen::VectorXd& F = scene_.cloth().forces(s);
+  // Relative to the node's load, as a nonlinear solver's residual is relative to the forces
+  // it balances: a node bearing n times its weight on the stiff barrier (the top of a
+  // sphere under a hanging skirt: n ~ 100 was measured) would otherwise need its gap to
+  // within 0.02 g / (kappa b'') ~ 3e-8 m, far below any sensible position tolerance.
   const Eigen::VectorXd& m = scene_.model().masses_kg();
+  Eigen::VectorXd F(3 * m.size()), Fc;
+  scene_.model().forces(x(), v(), obstacles(), F, &Fc);
   const double g = scene_.model().options().gravity_m_s2.norm();
   double worst = 0;
   for (Eigen::Index i = 0; i < m.size(); ++i)
-    worst = std::max(worst, F.segment<3>(3 * i).norm() / (m(i) * (g > 0 ? g : 1.0)));
+    worst = std::max(worst, F.segment<3>(3 * i).norm() /
+                                (m(i) * (g > 0 ? g : 1.0) + Fc.segment<3>(3 * i).norm()));
   return worst;
 }
 

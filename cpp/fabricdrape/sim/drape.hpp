@@ -43,7 +43,9 @@ struct DrapeOptions {
 /// Rest criteria: the cloth is at rest when both hold.
 struct RestTolerances {
   double rms_speed_m_s = 2e-3;  ///< root-mean-square node speed (mass-weighted), m/s
-  double max_relative_force = 2e-2;  ///< max over nodes of |F_i| / (m_i g): net force vs weight
+  /// max over nodes of |F_i| / (m_i g + |C_i|): the net force against the node's load (its
+  /// weight plus the contact force C_i it bears, barrier + friction + contact damping)
+  double max_relative_force = 2e-2;
 };
 
 class Drape {
@@ -70,8 +72,9 @@ class Drape {
   double kinetic_energy_J() const;
   /// Mass-weighted RMS speed sqrt(2 KE / M), m/s.
   double rms_speed_m_s() const;
-  /// max over nodes of |F_i(x, v)| / (m_i g): the net force (elastic + gravity + contact +
-  /// friction + damping) relative to the node's weight; 0 at equilibrium.
+  /// max over nodes of |F_i(x, v)| / (m_i g + |C_i|): the net force (elastic + gravity +
+  /// contact + friction + damping) relative to the node's load, its weight plus the contact
+  /// force C_i it bears; 0 at equilibrium.
   double max_relative_force() const;
   bool at_rest(const RestTolerances& tol = {}) const;
   /// The obstacles posed at the current time, with their velocities.

@@ -1,0 +1,27 @@
+"""fabricdrape.drape: to-rest runs (dynamic phase, then the settling phase) end in a state
+that is an equilibrium by an independent measure: the sphere carries the cloth's weight."""
+
+import numpy as np
+
+from fabricdrape import _core, fabrics, obstacles
+from fabricdrape.drape import DrapeScene, EngineOptions, run
+
+
+def test_to_rest_settles_and_the_sphere_carries_the_weight():
+    mesh = _core.make_rectangle(0.3, 0.3, 11, 11)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.1 + 0.01)
+    scene = DrapeScene("sphere", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.sphere(0.1)])
+    res = run(scene, time_s=0.5, to_rest=True, rest_limit_s=10.0, progress=False, render=False)
+    m = res.metrics
+    assert m["at_rest"] and m["max_penetration_m"] == 0.0
+    assert m["rms_speed_m_s"] <= 2e-3 and m["max_relative_force"] <= 2e-2
+    assert m["settling_from_s"] is not None and abs(m["settling_from_s"] - 0.5) < 1e-9
+    assert m["sim_time_s"] > 0.5 and m["steps"] > 0
+    # Global balance, not the per-node criterion: the contact forces' vertical sum equals
+    # the weight (the cloth hangs free of everything else) within 1 %.
+    model = _core.ClothModel(mesh, [scene.fabric.native], _core.ClothModelOptions())
+    x = res.V.reshape(-1)
+    posed = [_core.PosedObstacle(o.shape, o.pose) for o in scene.obstacles]
+    Fc = np.asarray(model.contact_forces(x, np.zeros_like(x), posed)).reshape(-1, 3)
+    weight = float(np.sum(model.masses_kg)) * 9.80665
+    assert abs(Fc[:, 1].sum() - weight) <= 0.01 * weight, (Fc[:, 1].sum(), weight)
