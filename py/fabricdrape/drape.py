@@ -50,7 +50,7 @@ class EngineOptions:
     rest_force: float = 2e-2           #: at rest: max |F_i| / (m_i g + |contact_i|) below this
     # The settling phase of to-rest runs (docs/engine.md, "At rest"):
     settle_alpha_1_s: float = 5.0             #: mass-proportional damping, 1/s
-    settle_rtol: float = 1e-5                 #: CVODE relative tolerance
+    settle_rtol: float = 1e-6                 #: CVODE relative tolerance
     settle_atol_position_m: float = 1e-7      #: CVODE absolute tolerance on positions, m
     settle_atol_velocity_m_s: float = 1e-3    #: CVODE absolute tolerance on velocities, m/s
 

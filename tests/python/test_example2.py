@@ -1,7 +1,9 @@
 """The seed's Example 2 (Wu, Au & Yuen 2003): the same cloth on the sphere of Example 1 with
 its bending moduli scaled by 5 and by 0.2. The seed reports that the stiffer cloth forms
 fewer folds (4 at x5, 8 at x0.2). Checked at rest, as a user runs it (py/sphere.py
---to-rest), at a reduced resolution so the pair fits the nightly budget.
+--to-rest), at 40 x 40 nodes so the pair fits the nightly budget. Measured (2026-12-13):
+6 folds at x5 and 7 at x0.2, drape area ratio 0.122 and 0.093, at rest after 12.0 s and
+7.2 s simulated (179 s and 120 s wall).
 
 Folds are the lobes of the hanging skirt around the vertical axis (fabricdrape.metrics.folds).
 """
@@ -14,24 +16,20 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-NODES = "30"  # 3.4 cm spacing: a fold of the soft case (~30 cm wide) spans ~9 nodes
+NODES = "40"  # 2.6 cm spacing: at 30 x 30 both cases made 5 folds (the soft one under-resolved)
 
 
 def drape_to_rest(tmp_path: Path, scale: str) -> dict:
     out = tmp_path / f"x{scale}"
     r = subprocess.run([sys.executable, str(ROOT / "py" / "sphere.py"), "--fabric",
                         "cotton-rayon", "--bending-scale", scale, "--nodes", NODES,
-                        "--to-rest", "--rest-limit", "12", "--no-render", "--quiet",
+                        "--to-rest", "--rest-limit", "20", "--no-render", "--quiet",
                         "--out", str(out)], capture_output=True, text=True, timeout=3000)
     assert r.returncode == 0, r.stderr
     return json.loads((out / "metrics.json").read_text())
 
 
 @pytest.mark.nightly
-@pytest.mark.xfail(strict=True, reason=(
-    "known failure (2026-12-13): a 30 x 30 cloth does not reach rest within 12 s simulated "
-    "(RMS speed 2-3 cm/s, max net force 21-65 x a node's weight), and at 12 s the fold "
-    "counts are x5: 6, x0.2: 5, the opposite of the seed's; strict, so a fix shows up"))
 def test_stiffer_cloth_makes_fewer_folds_at_rest(tmp_path):
     stiff = drape_to_rest(tmp_path, "5")
     soft = drape_to_rest(tmp_path, "0.2")
