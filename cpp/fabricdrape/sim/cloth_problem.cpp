@@ -6,7 +6,7 @@
 namespace fabricdrape {
 
 ClothProblem::ClothProblem(const Scene& scene, SimTK::State state)
-    : scene_(scene), work_(state), accepted_(std::move(state)) {
+    : scene_(scene), work_(state), accepted_(std::move(state)), pattern_(scene.model().mesh()) {
   last_accepted_t_ = accepted_.getTime();
   const Eigen::VectorXd& m = scene_.model().masses_kg();
   masses3_.resize(3 * m.size());
@@ -56,15 +56,19 @@ ForceStatus ClothProblem::force_jacobians(double t, const Eigen::Ref<const Eigen
   // The integrators only need a Newton matrix (JacobianKind::newton: SPD and sparse).
   scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton);
   jacobian_contact_stiffness_ = contact_stiffness(work_);
+  // Friction and the damping's position dependence make K and C slightly non-symmetric.
+  // The Newton matrix only has to approximate the true one (the residual is exact), and the
+  // symmetric part keeps the reduced system for a symmetric LDL^T, measured several times
+  // cheaper than sparse LU, so the Jacobians are symmetrised. Both go straight into the
+  // mesh's fixed block pattern (block_pattern.hpp); a triplet outside it (not expected from
+  // JacobianKind::newton) falls back to the general assembly.
+  if (pattern_.assemble(K_, true, K, K_cache_) && pattern_.assemble(C_, true, C, C_cache_))
+    return ForceStatus::ok;
   const Eigen::Index n = num_dofs();
   K.resize(n, n);
   C.resize(n, n);
   K.setFromTriplets(K_.begin(), K_.end());
   C.setFromTriplets(C_.begin(), C_.end());
-  // Friction and the damping's position dependence make K and C slightly non-symmetric.
-  // The Newton matrix only has to approximate the true one (the residual is exact), and the
-  // symmetric part keeps the reduced system for a symmetric LDL^T, measured several times
-  // cheaper than sparse LU, so the Jacobians are symmetrised.
   const Eigen::SparseMatrix<double> Kt = K.transpose(), Ct = C.transpose();
   K = 0.5 * (K + Kt);
   C = 0.5 * (C + Ct);

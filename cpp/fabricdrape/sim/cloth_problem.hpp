@@ -6,6 +6,7 @@
 #include <Simbody.h>
 
 #include "fabricdrape/integrate/second_order_problem.hpp"
+#include "fabricdrape/sim/block_pattern.hpp"
 #include "fabricdrape/sim/scene.hpp"
 
 namespace fabricdrape {
@@ -56,6 +57,8 @@ class ClothProblem : public SecondOrderProblem {
   const Scene& scene_;
   SimTK::State work_;
   SimTK::State accepted_;
+  BlockPattern pattern_;  // the fixed pattern K and C are assembled into
+  BlockPattern::Cache K_cache_, C_cache_;
   Eigen::VectorXd masses3_;
   // Normal contact stiffness -dN/dgap (N/m) per (node, obstacle) pair, 0 outside the support.
   std::vector<double> contact_stiffness(const SimTK::State& s) const;
