@@ -35,7 +35,9 @@ void define_drape(py::module_& m) {
       .def_readwrite("max_order", &CvodeOptions::max_order)
       .def_readwrite("max_nonlinear_iterations", &CvodeOptions::max_nonlinear_iterations)
       .def_readwrite("nonlinear_convergence_coefficient",
-                     &CvodeOptions::nonlinear_convergence_coefficient);
+                     &CvodeOptions::nonlinear_convergence_coefficient)
+      .def_readwrite("convergence_failure_step_factor",
+                     &CvodeOptions::convergence_failure_step_factor);
   py::class_<ImplicitEulerOptions>(m, "ImplicitEulerOptions")
       .def(py::init<>())
       .def_readwrite("step_s", &ImplicitEulerOptions::step_s)

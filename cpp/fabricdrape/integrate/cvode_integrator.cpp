@@ -356,6 +356,9 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   if (options.max_nonlinear_iterations < 1)
     violations.add("options.max_nonlinear_iterations",
                    std::to_string(options.max_nonlinear_iterations), "must be >= 1");
+  if (!(options.convergence_failure_step_factor > 0 && options.convergence_failure_step_factor < 1))
+    violations.add("options.convergence_failure_step_factor",
+                   format_number(options.convergence_failure_step_factor), "must be in (0, 1)");
   violations.require_positive("options.nonlinear_convergence_coefficient",
                               options.nonlinear_convergence_coefficient, "");
   if (options.max_order < 1 || options.max_order > 5)
@@ -408,6 +411,8 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
           "CVodeSetMaxNonlinIters");
   s.check(CVodeSetNonlinConvCoef(s.cvode, options.nonlinear_convergence_coefficient),
           "CVodeSetNonlinConvCoef");
+  s.check(CVodeSetEtaConvFail(s.cvode, options.convergence_failure_step_factor),
+          "CVodeSetEtaConvFail");
   if (options.max_step_s > 0) s.check(CVodeSetMaxStep(s.cvode, options.max_step_s), "CVodeSetMaxStep");
   if (options.initial_step_s > 0)
     s.check(CVodeSetInitStep(s.cvode, options.initial_step_s), "CVodeSetInitStep");

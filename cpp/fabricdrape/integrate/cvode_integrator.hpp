@@ -29,6 +29,9 @@ struct CvodeOptions {
   int max_order = 5;                ///< max BDF order, 1..5
   int max_nonlinear_iterations = 3;  ///< Newton iterations per step before it fails (CVODE: 3)
   double nonlinear_convergence_coefficient = 0.1;  ///< CVODE's Newton tolerance factor (0.1)
+  /// Factor on the step size after a Newton convergence failure, in (0, 1) (CVODE's eta_cf,
+  /// CVodeSetEtaConvFail; CVODE's default 0.25).
+  double convergence_failure_step_factor = 0.25;
 };
 
 /// CVODE (BDF, Newton) on a SecondOrderProblem, with a sparse direct solve of the reduced

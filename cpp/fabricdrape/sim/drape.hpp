@@ -35,6 +35,11 @@ struct DrapeOptions {
     // 25 x 25 cloth on a sphere took 652 steps over 0.5 s with 0.3, 342 with 0.1).
     o.max_nonlinear_iterations = 8;
     o.nonlinear_convergence_coefficient = 0.1;
+    // CVODE's quartering of the step after a Newton failure stays: halving took 237 steps
+    // instead of 385 for the first 0.3 s of Example 1 (50 x 50 nodes), but the full run
+    // then failed at t = 1 s with CV_REPTD_RHSFUNC_ERR (ten halvings from 3.3 ms still met
+    // inadmissible trial states); 0.7 took 928 steps.
+    o.convergence_failure_step_factor = 0.25;
     return o;
   }();
   ImplicitEulerOptions implicit_euler;

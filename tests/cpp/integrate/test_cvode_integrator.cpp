@@ -293,11 +293,13 @@ TEST(CvodeIntegrator, InvalidInputListsAllViolations) {
   CvodeOptions o;
   o.rtol = -1.0;
   o.max_order = 7;
+  o.convergence_failure_step_factor = 1.0;
   try {
     CvodeIntegrator cv(p, 0.0, VectorXd::Ones(2), VectorXd::Zero(3), o);
     FAIL() << "expected InvalidInput";
   } catch (const InvalidInput& e) {
-    EXPECT_EQ(e.violations().size(), 3u);  // x size, rtol, max_order
+    EXPECT_EQ(e.violations().size(), 4u);  // x size, rtol, max_order, step factor
+    EXPECT_NE(std::string(e.what()).find("convergence_failure_step_factor"), std::string::npos);
   }
 }
 
