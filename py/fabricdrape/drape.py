@@ -232,6 +232,10 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
             raise InvalidInputError(f"{name} = {value!r}: must be a finite number > 0 (s)")
     if not (isinstance(frames, int) and frames >= 0):
         raise InvalidInputError(f"frames = {frames!r}: must be an integer >= 0")
+    if to_rest and any(any(o.velocity_m_s) for o in scene.obstacles):
+        raise InvalidInputError(f"scene {scene.name}: to_rest needs fixed obstacles (a moving "
+                                "obstacle keeps the cloth moving; its settling phase restarts "
+                                "from rest)")
     options = options or EngineOptions()
     r = Run(scene, options)
     out = Path(out_dir) if out_dir is not None else None

@@ -1,10 +1,14 @@
 """fabricdrape.drape: to-rest runs (dynamic phase, then the settling phase) end in a state
 that is an equilibrium by an independent measure: the sphere carries the cloth's weight."""
 
+import dataclasses
+
 import numpy as np
+import pytest
 
 from fabricdrape import _core, fabrics, obstacles
 from fabricdrape.drape import DrapeScene, EngineOptions, run
+from fabricdrape.errors import InvalidInputError
 
 
 def test_to_rest_settles_and_the_sphere_carries_the_weight():
@@ -25,3 +29,12 @@ def test_to_rest_settles_and_the_sphere_carries_the_weight():
     Fc = np.asarray(model.contact_forces(x, np.zeros_like(x), posed)).reshape(-1, 3)
     weight = float(np.sum(model.masses_kg)) * 9.80665
     assert abs(Fc[:, 1].sum() - weight) <= 0.01 * weight, (Fc[:, 1].sum(), weight)
+
+
+def test_to_rest_with_a_moving_obstacle_is_refused_before_any_time_is_spent():
+    mesh = _core.make_rectangle(0.3, 0.3, 5, 5)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.05)
+    moving = dataclasses.replace(obstacles.floor(0.0), velocity_m_s=(0.0, 0.1, 0.0))
+    scene = DrapeScene("lift", fabrics.get("cotton-rayon"), mesh, x0, [moving])
+    with pytest.raises(InvalidInputError, match="to_rest needs fixed obstacles"):
+        run(scene, time_s=0.1, to_rest=True, progress=False, render=False)
