@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 
 #include "fabricdrape/collision/point_triangle.hpp"
+#include "fabricdrape/common/small_matrix.hpp"
 
 namespace fabricdrape {
 namespace {
@@ -13,12 +14,6 @@ using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat6 = Eigen::Matrix<double, 6, 6>;
 using Vec9 = Eigen::Matrix<double, 9, 1>;
 using Mat9 = Eigen::Matrix<double, 9, 9>;
-
-Matrix3d skew(const Vector3d& v) {  // [v]x w = v x w
-  Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
 
 // Pulls back derivatives with respect to N difference vectors v_r = x[plus[r]] - x[minus[r]]
 // (each 3D) to the 12 coordinates of the four points: grad += J^T g, hess += J^T H J with the
@@ -104,8 +99,8 @@ double plane_like(const Vector3d& u, const Vector3d& e1, const Vector3d& e2, con
     const Vector3d gn = (2.0 * s / L) * u - (2.0 * s * s / (L * L)) * n;
     // Jn = dn/d(e1, e2) = [-[e2]x, [e1]x] (3 x 6).
     Eigen::Matrix<double, 3, 6> Jn;
-    Jn.leftCols<3>() = -skew(e2);
-    Jn.rightCols<3>() = skew(e1);
+    Jn.leftCols<3>() = -cross_matrix(e2);
+    Jn.rightCols<3>() = cross_matrix(e1);
     Vec9 g;
     g.head<3>() = (2.0 * s / L) * n;
     g.tail<6>() = Jn.transpose() * gn;
@@ -123,7 +118,7 @@ double plane_like(const Vector3d& u, const Vector3d& e1, const Vector3d& e2, con
       H.block<6, 3>(3, 0) = Hue.transpose();
       Mat6 Hee = Jn.transpose() * Hnn * Jn;
       // d2(gn . n)/de1 de2 = -[gn]x (n is bilinear in e1, e2).
-      const Matrix3d C = skew(gn);
+      const Matrix3d C = cross_matrix(gn);
       Hee.block<3, 3>(0, 3) -= C;
       Hee.block<3, 3>(3, 0) += C;
       H.block<6, 6>(3, 3) = Hee;
@@ -290,11 +285,11 @@ double edge_edge_cross_squarednorm(const Vector3d& ea0, const Vector3d& ea1, con
   if (grad || hess) {
     // c = n.n: grad_n = 2n, H_nn = 2I, through n = e1 x e2 as in plane_like.
     Eigen::Matrix<double, 3, 6> Jn;
-    Jn.leftCols<3>() = -skew(e2);
-    Jn.rightCols<3>() = skew(e1);
+    Jn.leftCols<3>() = -cross_matrix(e2);
+    Jn.rightCols<3>() = cross_matrix(e1);
     const Vec6 g = Jn.transpose() * (2.0 * n);
     Mat6 H = 2.0 * Jn.transpose() * Jn;
-    const Matrix3d C = skew(2.0 * n);
+    const Matrix3d C = cross_matrix(2.0 * n);
     H.block<3, 3>(0, 3) -= C;
     H.block<3, 3>(3, 0) += C;
     const int plus[2] = {1, 3}, minus[2] = {0, 2};

@@ -4,19 +4,14 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fabricdrape/common/small_matrix.hpp"
+
 namespace fabricdrape {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string num(double x) { return format_number(x); }
-
-// Eigenvalues clamped at 0: the nearest PSD matrix in the Frobenius norm (Higham 1988).
-Eigen::Matrix3d project_psd3(const Eigen::Matrix3d& A) {
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(A);
-  const Eigen::Vector3d lam = es.eigenvalues().cwiseMax(0.0);
-  return es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
-}
 
 }  // namespace
 
@@ -152,7 +147,7 @@ void ContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Tri
     // d/dx (-N n) = -dN/dd n n^T - N Hess phi  (dN/dd = -m kappa b'', N = -m kappa b').
     Eigen::Matrix3d H = -c.dN_dgap_N_m * c.normal * c.normal.transpose() -
                         c.normal_force_N * c.sdf_hessian_1_m;
-    if (project_psd) H = project_psd3(H);
+    if (project_psd) H = fabricdrape::project_psd<3>(H);
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) hess.emplace_back(3 * c.node + a, 3 * c.node + b, H(a, b));
   }

@@ -2,14 +2,10 @@
 
 #include <cmath>
 
+#include "fabricdrape/common/small_matrix.hpp"
+
 namespace fabricdrape {
 namespace {
-
-Eigen::Matrix3d cross_matrix(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d W;
-  W << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return W;
-}
 
 void append_block(Triplets& t, int node, const Eigen::Matrix3d& B) {
   for (int a = 0; a < 3; ++a)

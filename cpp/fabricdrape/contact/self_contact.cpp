@@ -8,6 +8,7 @@
 #include "fabricdrape/collision/box_broad_phase.hpp"
 #include "fabricdrape/collision/primitive_distance.hpp"
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/common/small_matrix.hpp"
 
 namespace fabricdrape {
 namespace {
@@ -15,15 +16,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string num(double x) { return format_number(x); }
-
-// Eigenvalues clamped at 0: the nearest PSD matrix in the Frobenius norm (Higham 1988).
-// Fixed-size: no heap allocation.
-Matrix12d project_psd12(const Matrix12d& A) {
-  Eigen::SelfAdjointEigenSolver<Matrix12d> es(A);
-  if (es.eigenvalues()[0] >= 0.0) return A;
-  const Vector12d lam = es.eigenvalues().cwiseMax(0.0);
-  return es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
-}
 
 // The IPC edge-edge mollifier (Li et al. 2020, sec. 4.3): m(c) = (2 - c/eps) c/eps below eps,
 // 1 above; C1 at c = eps (m = 1, m' = 0).
@@ -298,7 +290,7 @@ void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
   for_each_active(
       x, c, false, true, true,
       [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d& H0) {
-        const Matrix12d H = project_psd ? project_psd12(H0) : H0;
+        const Matrix12d H = project_psd ? fabricdrape::project_psd<12>(H0) : H0;
         for (int a = 0; a < 4; ++a)
           for (int b = 0; b < 4; ++b) {
             const auto blk = H.block<3, 3>(3 * a, 3 * b);

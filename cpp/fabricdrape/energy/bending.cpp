@@ -91,6 +91,7 @@
 //   the hinge's first triangle (its four nodes lie in that stencil). The element blocks are
 //   summed into a fixed 3x3-block pattern and emitted once per node pair. project_psd keeps
 //   the first sum only (Gauss-Newton, PSD since every K_f >= 0): no eigen-decomposition.
+#include "fabricdrape/common/small_matrix.hpp"
 #include "fabricdrape/energy/bending.hpp"
 
 #include <Eigen/Dense>
@@ -112,12 +113,6 @@ using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;
 using Vec9b = Eigen::Matrix<double, 9, 1>;
 using Mat9x12 = Eigen::Matrix<double, 9, 12>;
-
-Matrix3d cross_matrix(const Vector3d& v) {  // [v]x w = v x w
-  Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
 
 // Signed dihedral angle of hinge (a, b; c, d), in (-pi, pi], positive when d lies on the
 // side of the normal (b - a) x (c - a). Optional gradient and Hessian with respect to

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/common/small_matrix.hpp"
 
 namespace fabricdrape {
 
@@ -119,10 +120,7 @@ void append_nsd_node_blocks(const Triplets& in, int num_nodes, Triplets& K) {
   }
   for (int i = 0; i < num_nodes; ++i) {
     if (!used[i]) continue;
-    const Eigen::Matrix3d S = 0.5 * (blocks[i] + blocks[i].transpose());
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(S);
-    const Eigen::Matrix3d B = es.eigenvectors() * es.eigenvalues().cwiseMin(0.0).asDiagonal() *
-                              es.eigenvectors().transpose();
+    const Eigen::Matrix3d B = project_nsd<3>(0.5 * (blocks[i] + blocks[i].transpose()));
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) K.emplace_back(3 * i + r, 3 * i + c, B(r, c));
   }
