@@ -48,24 +48,31 @@ ContactParameters contact_parameters_for(const Fabric& fabric) {
   return p;
 }
 
+void check_barrier_inputs(ViolationList& vl, const Eigen::VectorXd& node_mass_kg, double dhat_m,
+                          double thickness_m, double rest_gap_fraction, double gravity_m_s2,
+                          const std::optional<double>& kappa_1_s2) {
+  int bad = 0;
+  for (Eigen::Index i = 0; i < node_mass_kg.size(); ++i)
+    if (!(std::isfinite(node_mass_kg[i]) && node_mass_kg[i] > 0) && bad++ < 10)
+      vl.require_positive("node_mass_kg[" + std::to_string(i) + "]", node_mass_kg[i], "kg");
+  if (bad > 10)  // keep the message readable: the first ten, then a count
+    vl.add("node_mass_kg", std::to_string(bad - 10) + " more bad entries",
+           "every mass must be a finite number > 0 kg");
+  vl.require_positive("params.dhat_m", dhat_m, "m");
+  vl.require_non_negative("params.thickness_m", thickness_m, "m");
+  vl.require_positive("params.gravity_m_s2", gravity_m_s2, "m/s^2");
+  if (!(rest_gap_fraction > 0 && rest_gap_fraction < 1))
+    vl.add("params.rest_gap_fraction", num(rest_gap_fraction), "must be in (0, 1)");
+  if (kappa_1_s2) vl.require_positive("params.kappa_1_s2", *kappa_1_s2, "1/s^2");
+}
+
 ContactBarrier::ContactBarrier(Eigen::VectorXd node_mass_kg,
                                std::vector<PosedObstacle> obstacles, ContactParameters params)
     : mass_(std::move(node_mass_kg)), obstacles_(std::move(obstacles)), params_(params) {
   ViolationList vl("ContactBarrier");
   if (mass_.size() == 0) vl.add("node_mass_kg", "size 0", "must have one mass per node (>= 1)");
-  int bad = 0;
-  for (Eigen::Index i = 0; i < mass_.size(); ++i)
-    if (!(std::isfinite(mass_[i]) && mass_[i] > 0) && bad++ < 10)
-      vl.require_positive("node_mass_kg[" + std::to_string(i) + "]", mass_[i], "kg");
-  if (bad > 10)  // keep the message readable: the first ten, then a count
-    vl.add("node_mass_kg", std::to_string(bad - 10) + " more bad entries",
-           "every mass must be a finite number > 0 kg");
-  vl.require_positive("params.dhat_m", params_.dhat_m, "m");
-  vl.require_non_negative("params.thickness_m", params_.thickness_m, "m");
-  vl.require_positive("params.gravity_m_s2", params_.gravity_m_s2, "m/s^2");
-  if (!(params_.rest_gap_fraction > 0 && params_.rest_gap_fraction < 1))
-    vl.add("params.rest_gap_fraction", num(params_.rest_gap_fraction), "must be in (0, 1)");
-  if (params_.kappa_1_s2) vl.require_positive("params.kappa_1_s2", *params_.kappa_1_s2, "1/s^2");
+  check_barrier_inputs(vl, mass_, params_.dhat_m, params_.thickness_m,
+                       params_.rest_gap_fraction, params_.gravity_m_s2, params_.kappa_1_s2);
   vl.throw_if_any();
   kappa_ = params_.kappa_1_s2 ? *params_.kappa_1_s2
                               : kappa_for_rest_gap(params_.dhat_m, params_.rest_gap_fraction,

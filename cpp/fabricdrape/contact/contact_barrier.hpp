@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "fabricdrape/common/error.hpp"
 #include "fabricdrape/contact/obstacle_shape.hpp"
 #include "fabricdrape/energy/energy_term.hpp"
 #include "fabricdrape/fabric/fabric.hpp"
@@ -77,6 +78,14 @@ double ipc_barrier_d2(double d_m, double dhat_m);
 /// kappa (1/s^2) at which a lone node under gravity `g_m_s2` rests at gap
 /// `fraction` * dhat: g / (dhat G(fraction)), G(s) = 2(1 - s)(-ln s) + (1 - s)^2/s.
 double kappa_for_rest_gap(double dhat_m, double fraction, double g_m_s2);
+
+/// Adds to `vl` every violation among a barrier's inputs: each node mass finite and > 0
+/// (the first ten by index, then a count), dhat > 0, thickness >= 0, g > 0, rest gap fraction
+/// in (0, 1), an explicit kappa > 0. Fields are named "node_mass_kg[i]", "params.dhat_m",
+/// etc. Shared by ContactBarrier and SelfContactBarrier.
+void check_barrier_inputs(ViolationList& vl, const Eigen::VectorXd& node_mass_kg, double dhat_m,
+                          double thickness_m, double rest_gap_fraction, double gravity_m_s2,
+                          const std::optional<double>& kappa_1_s2);
 
 /// One node within the barrier's support of one obstacle (0 < gap < dhat), world frame.
 struct NodeContact {

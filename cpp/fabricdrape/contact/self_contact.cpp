@@ -40,19 +40,8 @@ SelfContactBarrier::SelfContactBarrier(const ClothMesh& mesh, Eigen::VectorXd no
   if (mass_.size() != mesh.num_nodes())
     vl.add("node_mass_kg", "size " + std::to_string(mass_.size()),
            "must have one mass per node (" + std::to_string(mesh.num_nodes()) + ")");
-  int bad = 0;
-  for (Eigen::Index i = 0; i < mass_.size(); ++i)
-    if (!(std::isfinite(mass_[i]) && mass_[i] > 0) && bad++ < 10)
-      vl.require_positive("node_mass_kg[" + std::to_string(i) + "]", mass_[i], "kg");
-  if (bad > 10)
-    vl.add("node_mass_kg", std::to_string(bad - 10) + " more bad entries",
-           "every mass must be a finite number > 0 kg");
-  vl.require_positive("params.dhat_m", params_.dhat_m, "m");
-  vl.require_non_negative("params.thickness_m", params_.thickness_m, "m");
-  vl.require_positive("params.gravity_m_s2", params_.gravity_m_s2, "m/s^2");
-  if (!(params_.rest_gap_fraction > 0 && params_.rest_gap_fraction < 1))
-    vl.add("params.rest_gap_fraction", num(params_.rest_gap_fraction), "must be in (0, 1)");
-  if (params_.kappa_1_s2) vl.require_positive("params.kappa_1_s2", *params_.kappa_1_s2, "1/s^2");
+  check_barrier_inputs(vl, mass_, params_.dhat_m, params_.thickness_m,
+                       params_.rest_gap_fraction, params_.gravity_m_s2, params_.kappa_1_s2);
   vl.throw_if_any();
   kappa_ = params_.kappa_1_s2
                ? *params_.kappa_1_s2
