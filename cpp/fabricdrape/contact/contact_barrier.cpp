@@ -142,6 +142,11 @@ void ContactBarrier::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
                                   Eigen::Ref<Eigen::VectorXd> grad) const {
   std::vector<NodeContact> cs;
   contacts(x, cs);
+  add_gradient(cs, grad);
+}
+
+void ContactBarrier::add_gradient(const std::vector<NodeContact>& cs,
+                                  Eigen::Ref<Eigen::VectorXd> grad) const {
   // dE/dx_i = m kappa b'(d) grad phi = -N n.
   for (const NodeContact& c : cs) grad.segment<3>(3 * c.node) -= c.normal_force_N * c.normal;
 }
@@ -150,6 +155,11 @@ void ContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Tri
                                  bool project_psd) const {
   std::vector<NodeContact> cs;
   contacts(x, cs);
+  add_hessian(cs, hess, project_psd);
+}
+
+void ContactBarrier::add_hessian(const std::vector<NodeContact>& cs, Triplets& hess,
+                                 bool project_psd) const {
   for (const NodeContact& c : cs) {
     // d/dx (-N n) = -dN/dd n n^T - N Hess phi  (dN/dd = -m kappa b'', N = -m kappa b').
     Eigen::Matrix3d H = -c.dN_dgap_N_m * c.normal * c.normal.transpose() -

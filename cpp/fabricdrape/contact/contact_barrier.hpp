@@ -122,6 +122,11 @@ class ContactBarrier : public EnergyTerm {
   void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
                    bool project_psd) const override;
 
+  /// dE/dx from contacts computed at x by contacts(): -N n per contact (adds to `grad`).
+  void add_gradient(const std::vector<NodeContact>& contacts, Eigen::Ref<Eigen::VectorXd> grad) const;
+  /// The Hessian blocks (as add_hessian) from contacts computed by contacts().
+  void add_hessian(const std::vector<NodeContact>& contacts, Triplets& hess, bool project_psd) const;
+
   /// Every (node, obstacle) pair with 0 < gap < dhat, appended to `out` (cleared first).
   void contacts(const Eigen::Ref<const Eigen::VectorXd>& x, std::vector<NodeContact>& out) const;
   /// Normal force magnitude per node, summed over obstacles, N (#V): -m kappa b'(d).

@@ -4,15 +4,10 @@
 #include <vector>
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/common/small_matrix.hpp"
 
 namespace fabricdrape {
 namespace {
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& w) {
-  Eigen::Matrix3d S;
-  S << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
-  return S;
-}
 
 void append_block(Triplets& t, int node, const Eigen::Matrix3d& B) {
   for (int c = 0; c < 3; ++c)
@@ -45,6 +40,14 @@ void ContactDamping::add_force(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (c_ == 0) return;
   std::vector<NodeContact> cs;
   barrier_.contacts(x, cs);
+  add_force(x, v, cs, f);
+}
+
+void ContactDamping::add_force(const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& v,
+                               const std::vector<NodeContact>& cs,
+                               Eigen::Ref<Eigen::VectorXd> f) const {
+  if (c_ == 0) return;
   const double dhat = barrier_.dhat_m();
   for (const NodeContact& k : cs) {
     const Eigen::Vector3d p = x.segment<3>(3 * k.node);
@@ -60,6 +63,13 @@ void ContactDamping::add_jacobian_x(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (c_ == 0) return;
   std::vector<NodeContact> cs;
   barrier_.contacts(x, cs);
+  add_jacobian_x(x, v, cs, jac);
+}
+
+void ContactDamping::add_jacobian_x(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                    const Eigen::Ref<const Eigen::VectorXd>& v,
+                                    const std::vector<NodeContact>& cs, Triplets& jac) const {
+  if (c_ == 0) return;
   const double dhat = barrier_.dhat_m();
   for (const NodeContact& k : cs) {
     const PosedObstacle& ob = barrier_.obstacles()[k.obstacle];
@@ -74,7 +84,7 @@ void ContactDamping::add_jacobian_x(const Eigen::Ref<const Eigen::VectorXd>& x,
     // F = -c m w (n.u) n;  du/dx = -[omega]x
     const Eigen::Matrix3d B =
         -cm * (dw * un * n * n.transpose() + w * un * H + w * n * (H * u).transpose() -
-               w * n * n.transpose() * skew(ob.angular_velocity_rad_s()));
+               w * n * n.transpose() * cross_matrix(ob.angular_velocity_rad_s()));
     append_block(jac, k.node, B);
   }
 }
@@ -84,6 +94,11 @@ void ContactDamping::add_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (c_ == 0) return;
   std::vector<NodeContact> cs;
   barrier_.contacts(x, cs);
+  add_jacobian_v(cs, jac);
+}
+
+void ContactDamping::add_jacobian_v(const std::vector<NodeContact>& cs, Triplets& jac) const {
+  if (c_ == 0) return;
   const double dhat = barrier_.dhat_m();
   for (const NodeContact& k : cs) {
     append_block(jac, k.node, -c_ * barrier_.node_mass_kg()(k.node) *

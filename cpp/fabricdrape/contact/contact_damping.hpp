@@ -49,6 +49,16 @@ class ContactDamping {
   /// Appends dF/dv = -c m w n n^T (N s/m, symmetric negative semi-definite).
   void add_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& jac) const;
 
+  /// The three above with the barrier's contacts at x already computed
+  /// (ContactBarrier::contacts), so that one evaluation of a model finds them once.
+  void add_force(const Eigen::Ref<const Eigen::VectorXd>& x,
+                 const Eigen::Ref<const Eigen::VectorXd>& v,
+                 const std::vector<NodeContact>& contacts, Eigen::Ref<Eigen::VectorXd> f) const;
+  void add_jacobian_x(const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& v,
+                      const std::vector<NodeContact>& contacts, Triplets& jac) const;
+  void add_jacobian_v(const std::vector<NodeContact>& contacts, Triplets& jac) const;
+
   double damping_1_s() const { return c_; }
 
  private:

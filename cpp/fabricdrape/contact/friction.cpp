@@ -39,15 +39,27 @@ CoulombFriction::CoulombFriction(ContactBarrier barrier, FrictionParameters para
   vl.throw_if_any();
 }
 
-void CoulombFriction::evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
-                               const Eigen::Ref<const Eigen::VectorXd>& v, double* f,
-                               Triplets* jx, Triplets* jv) const {
+void CoulombFriction::check_velocity_size(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                          const Eigen::Ref<const Eigen::VectorXd>& v) const {
   if (v.size() != x.size())
     throw InvalidInput("CoulombFriction",
                        {{"v", "size " + std::to_string(v.size()),
                          "must have the size of x, " + std::to_string(x.size())}});
+}
+
+std::vector<NodeContact> CoulombFriction::contacts_at(
+    const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v) const {
+  check_velocity_size(x, v);  // before admissibility: a wrong v is the caller's first error
   std::vector<NodeContact> cs;
   barrier_.contacts(x, cs);  // checks the size of x and admissibility
+  return cs;
+}
+
+void CoulombFriction::evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
+                               const Eigen::Ref<const Eigen::VectorXd>& v,
+                               const std::vector<NodeContact>& cs, double* f, Triplets* jx,
+                               Triplets* jv) const {
+  check_velocity_size(x, v);
   const double mu = params_.mu, eps = params_.eps_v_m_s;
   if (mu == 0.0) return;
   for (const NodeContact& c : cs) {
@@ -87,32 +99,51 @@ void CoulombFriction::evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
 Eigen::VectorXd CoulombFriction::force_N(const Eigen::Ref<const Eigen::VectorXd>& x,
                                          const Eigen::Ref<const Eigen::VectorXd>& v) const {
   Eigen::VectorXd f = Eigen::VectorXd::Zero(x.size());
-  evaluate(x, v, f.data(), nullptr, nullptr);
+  evaluate(x, v, contacts_at(x, v), f.data(), nullptr, nullptr);
   return f;
 }
 
 void CoulombFriction::add_force(const Eigen::Ref<const Eigen::VectorXd>& x,
                                 const Eigen::Ref<const Eigen::VectorXd>& v,
                                 Eigen::Ref<Eigen::VectorXd> f) const {
+  add_force(x, v, contacts_at(x, v), f);
+}
+
+void CoulombFriction::add_force(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                const Eigen::Ref<const Eigen::VectorXd>& v,
+                                const std::vector<NodeContact>& cs,
+                                Eigen::Ref<Eigen::VectorXd> f) const {
   if (f.size() != x.size())
     throw InvalidInput("CoulombFriction",
                        {{"f", "size " + std::to_string(f.size()),
                          "must have the size of x, " + std::to_string(x.size())}});
   Eigen::VectorXd tmp = Eigen::VectorXd::Zero(x.size());
-  evaluate(x, v, tmp.data(), nullptr, nullptr);
+  evaluate(x, v, cs, tmp.data(), nullptr, nullptr);
   f += tmp;
 }
 
 void CoulombFriction::add_jacobian_x(const Eigen::Ref<const Eigen::VectorXd>& x,
                                      const Eigen::Ref<const Eigen::VectorXd>& v,
                                      Triplets& jac) const {
-  evaluate(x, v, nullptr, &jac, nullptr);
+  evaluate(x, v, contacts_at(x, v), nullptr, &jac, nullptr);
+}
+
+void CoulombFriction::add_jacobian_x(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const Eigen::Ref<const Eigen::VectorXd>& v,
+                                     const std::vector<NodeContact>& cs, Triplets& jac) const {
+  evaluate(x, v, cs, nullptr, &jac, nullptr);
 }
 
 void CoulombFriction::add_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
                                      const Eigen::Ref<const Eigen::VectorXd>& v,
                                      Triplets& jac) const {
-  evaluate(x, v, nullptr, nullptr, &jac);
+  evaluate(x, v, contacts_at(x, v), nullptr, nullptr, &jac);
+}
+
+void CoulombFriction::add_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const Eigen::Ref<const Eigen::VectorXd>& v,
+                                     const std::vector<NodeContact>& cs, Triplets& jac) const {
+  evaluate(x, v, cs, nullptr, nullptr, &jac);
 }
 
 }  // namespace fabricdrape

@@ -74,14 +74,31 @@ class CoulombFriction {
   void add_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
                       const Eigen::Ref<const Eigen::VectorXd>& v, Triplets& jac) const;
 
+  /// The three above with the barrier's contacts at x already computed
+  /// (ContactBarrier::contacts), so that one evaluation of a model finds them once.
+  void add_force(const Eigen::Ref<const Eigen::VectorXd>& x,
+                 const Eigen::Ref<const Eigen::VectorXd>& v,
+                 const std::vector<NodeContact>& contacts, Eigen::Ref<Eigen::VectorXd> f) const;
+  void add_jacobian_x(const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& v,
+                      const std::vector<NodeContact>& contacts, Triplets& jac) const;
+  void add_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
+                      const Eigen::Ref<const Eigen::VectorXd>& v,
+                      const std::vector<NodeContact>& contacts, Triplets& jac) const;
+
   const ContactBarrier& barrier() const { return barrier_; }
   const FrictionParameters& parameters() const { return params_; }
 
  private:
   // One pass over the contacts; each non-null output (f: 3*#V doubles) is accumulated.
   void evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
-                const Eigen::Ref<const Eigen::VectorXd>& v, double* f, Triplets* jx,
+                const Eigen::Ref<const Eigen::VectorXd>& v,
+                const std::vector<NodeContact>& contacts, double* f, Triplets* jx,
                 Triplets* jv) const;
+  void check_velocity_size(const Eigen::Ref<const Eigen::VectorXd>& x,
+                           const Eigen::Ref<const Eigen::VectorXd>& v) const;
+  std::vector<NodeContact> contacts_at(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                       const Eigen::Ref<const Eigen::VectorXd>& v) const;
 
   ContactBarrier barrier_;
   FrictionParameters params_;

@@ -96,10 +96,12 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   out.setZero(x.size());
   if (obstacles.empty()) return;
   const ContactBarrier b = barrier(obstacles);
-  b.add_gradient(x, out);
+  std::vector<NodeContact> cs;
+  b.contacts(x, cs);  // once for the barrier, friction and damping
+  b.add_gradient(cs, out);
   out = -out;
-  CoulombFriction(b, friction_).add_force(x, v, out);
-  ContactDamping(b, options_.contact_damping_1_s).add_force(x, v, out);
+  CoulombFriction(b, friction_).add_force(x, v, cs, out);
+  ContactDamping(b, options_.contact_damping_1_s).add_force(x, v, cs, out);
 }
 
 namespace {
@@ -143,8 +145,12 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     bending_->add_hessian_node_blocks(x, H);
   else
     bending_->add_hessian(x, H, psd);
-  ContactBarrier b = barrier(obstacles);
-  if (!obstacles.empty()) b.add_hessian(x, H, psd);
+  const ContactBarrier b = barrier(obstacles);
+  std::vector<NodeContact> cs;
+  if (!obstacles.empty()) {
+    b.contacts(x, cs);  // once for the barrier, friction and damping
+    b.add_hessian(cs, H, psd);
+  }
   K.clear();
   K.reserve(H.size() + 18 * masses_.size());
   for (const auto& t : H) K.emplace_back(t.row(), t.col(), -t.value());
@@ -162,16 +168,16 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (!obstacles.empty()) {
     const CoulombFriction fr(b, friction_);
     const ContactDamping cd(b, options_.contact_damping_1_s);
-    fr.add_jacobian_v(x, v, C);
-    cd.add_jacobian_v(x, C);
+    fr.add_jacobian_v(x, v, cs, C);
+    cd.add_jacobian_v(cs, C);
     if (newton) {
       Triplets per_node;
-      fr.add_jacobian_x(x, v, per_node);
-      cd.add_jacobian_x(x, v, per_node);
+      fr.add_jacobian_x(x, v, cs, per_node);
+      cd.add_jacobian_x(x, v, cs, per_node);
       append_nsd_node_blocks(per_node, num_nodes(), K);
     } else {
-      fr.add_jacobian_x(x, v, K);
-      cd.add_jacobian_x(x, v, K);
+      fr.add_jacobian_x(x, v, cs, K);
+      cd.add_jacobian_x(x, v, cs, K);
     }
   }
 }
