@@ -34,12 +34,15 @@ void define_cloth_model(py::module_& m) {
       .def_readwrite("friction_eps_v_m_s", &ClothModelOptions::friction_eps_v_m_s)
       .def_readwrite("contact_impact_speed_m_s", &ClothModelOptions::contact_impact_speed_m_s)
       .def_readwrite("contact_damping_1_s", &ClothModelOptions::contact_damping_1_s)
-      .def_readwrite("project_psd", &ClothModelOptions::project_psd);
+      .def_readwrite("project_psd", &ClothModelOptions::project_psd)
+      .def_readwrite("self_collision", &ClothModelOptions::self_collision,
+                     "self-contact barrier + continuous collision detection (default on)");
   py::class_<ClothEnergies>(m, "ClothEnergies")
       .def_readonly("membrane_J", &ClothEnergies::membrane_J)
       .def_readonly("bending_J", &ClothEnergies::bending_J)
       .def_readonly("gravity_J", &ClothEnergies::gravity_J)
-      .def_readonly("contact_J", &ClothEnergies::contact_J);
+      .def_readonly("contact_J", &ClothEnergies::contact_J)
+      .def_readonly("self_contact_J", &ClothEnergies::self_contact_J);
   py::class_<MembraneStrains>(m, "MembraneStrains")
       .def_readonly("green", &MembraneStrains::green, "#F x 3 [E11, E22, gamma12]")
       .def_readonly("max_principal", &MembraneStrains::max_principal, "#F")
@@ -83,5 +86,21 @@ void define_cloth_model(py::module_& m) {
         c.contact_forces(x, v, obst, F);
         return F;
       }, py::arg("x_m"), py::arg("v_m_s"), py::arg("obstacles"),
-           "barrier + friction + contact damping force on the nodes (3 #V, N)");
+           "barrier + friction + contact damping force on the nodes (3 #V, N)")
+      .def_property_readonly("self_collision", [](const ClothModel& c) {
+        return c.self_contact() != nullptr;
+      })
+      .def("self_contact_pairs", [](const ClothModel& c, const Eigen::VectorXd& x) {
+        std::vector<SelfContactPair> pairs;
+        if (c.self_contact()) c.self_contact()->active_pairs(x, pairs);
+        Eigen::MatrixXd out(pairs.size(), 6);
+        for (size_t k = 0; k < pairs.size(); ++k) {
+          out(k, 0) = pairs[k].edge_edge ? 1 : 0;
+          for (int j = 0; j < 4; ++j) out(k, 1 + j) = pairs[k].nodes[j];
+          out(k, 5) = pairs[k].gap_m;
+        }
+        return out;
+      }, py::arg("x_m"),
+           "self-contact pairs within the barrier's support at x: #pairs x 6 rows "
+           "[edge_edge (0/1), node0..node3 (point + triangle, or edge a + edge b), gap_m]");
 }

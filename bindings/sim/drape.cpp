@@ -63,6 +63,8 @@ void define_drape(py::module_& m) {
       .def_property_readonly("v", &Drape::v, "3 #V velocities, m/s")
       .def("stats", &Drape::stats)
       .def_property_readonly("inadmissible_states", &Drape::inadmissible_states)
+      .def_property_readonly("ccd_refusals", &Drape::ccd_refusals,
+                             "converged steps refused by continuous collision detection")
       .def("kinetic_energy_J", &Drape::kinetic_energy_J)
       .def("rms_speed_m_s", &Drape::rms_speed_m_s)
       .def("max_relative_force", &Drape::max_relative_force)

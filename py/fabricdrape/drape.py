@@ -46,6 +46,7 @@ class EngineOptions:
     thickness_m: float | None = None   #: cloth thickness, m (default: the fabric's); half is the contact offset (else 0.5 mm)
     alpha_1_s: float = 0.5             #: mass-proportional (air) damping, 1/s
     membrane_beta_s: float = 1e-4      #: membrane strain-rate damping, s
+    self_collision: bool = True        #: cloth-cloth barrier + continuous collision detection
     rest_speed_m_s: float = 2e-3       #: at rest: RMS node speed below this, m/s
     rest_force: float = 2e-2           #: at rest: max |F_i| / (m_i g + |contact_i|) below this
     # The settling phase of to-rest runs (docs/engine.md, "At rest"):
@@ -80,6 +81,7 @@ def _model(scene: DrapeScene, opt: EngineOptions) -> "_core.ClothModel":
     d.alpha_1_s = opt.alpha_1_s
     d.membrane_beta_s = opt.membrane_beta_s
     o.damping = d
+    o.self_collision = bool(opt.self_collision)
     fabric = scene.fabric
     if opt.friction is not None or opt.thickness_m is not None:
         fabric = fabric.replace(**({"friction": opt.friction} if opt.friction is not None else {}),
@@ -135,6 +137,7 @@ class Run:
         self.before = {"steps": 0, "rhs_evals": 0, "jacobian_evals": 0, "factorizations": 0,
                        "forced_jacobian_updates": 0, "nonlinear_convergence_failures": 0,
                        "error_test_failures": 0, "inadmissible_trial_states": 0,
+                       "ccd_refusals": 0,
                        "time_in_forces_s": 0.0, "time_in_jacobians_s": 0.0,
                        "time_in_factorization_s": 0.0, "time_in_solves_s": 0.0}
 
@@ -192,6 +195,7 @@ class Run:
             "nonlinear_convergence_failures": st.nonlinear_convergence_failures,
             "error_test_failures": st.error_test_failures,
             "inadmissible_trial_states": self.drape.inadmissible_states,
+            "ccd_refusals": self.drape.ccd_refusals,
             "time_in_forces_s": st.forces_time_s,
             "time_in_jacobians_s": st.jacobians_time_s,
             "time_in_factorization_s": st.factorization_time_s,
@@ -206,8 +210,7 @@ class Run:
             "nodes": int(self.model.num_nodes),
             "triangles": int(len(self.F)),
             "max_penetration_m": float(self.model.max_penetration_m(x, obst)) if obst else 0.0,
-            # intersecting triangle pairs of the cloth (exact, CGAL); self-collision is not
-            # simulated yet, so a folded drape can report pairs here
+            # intersecting triangle pairs of the cloth (exact, CGAL): 0 with self_collision
             "self_intersections": int(_core.count_self_intersections(V, self.F)),
             "max_strain": float(strains.max_strain),
             "mean_strain": float(strains.mean_strain),

@@ -49,6 +49,9 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
     p.add_argument("--thickness", type=float, default=None,
                    help="cloth thickness, m; half of it is the contact offset (default: the "
                         "fabric's, else 1 mm, i.e. a 0.5 mm offset)")
+    p.add_argument("--no-self-collision", action="store_true",
+                   help="let the cloth pass through itself (default: self-collision on, "
+                        "with continuous collision detection of every step)")
     p.add_argument("--no-render", action="store_true", help="skip final.png / anim.gif")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -62,7 +65,8 @@ def fabric_from(args: argparse.Namespace):
 
 def engine_from(args: argparse.Namespace) -> EngineOptions:
     return EngineOptions(integrator=args.integrator, euler_step_s=args.euler_step,
-                         rtol=args.rtol, friction=args.friction, thickness_m=args.thickness)
+                         rtol=args.rtol, friction=args.friction, thickness_m=args.thickness,
+                         self_collision=not args.no_self_collision)
 
 
 def out_dir(args: argparse.Namespace, scene: str) -> Path:

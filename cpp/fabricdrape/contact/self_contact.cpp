@@ -68,18 +68,43 @@ void SelfContactBarrier::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) 
                          "must have size 3 * #V = " + std::to_string(3 * mass_.size())}});
 }
 
+void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                           SelfContactCandidateCache& cache) const {
+  check_size(x);
+  if (!(cache.margin_m > 0) || !std::isfinite(cache.margin_m))
+    throw InvalidInput("SelfContactCandidateCache",
+                       {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
+  if (cache.x_ref_m.size() == x.size() && x.allFinite() &&
+      (x - cache.x_ref_m).lpNorm<Eigen::Infinity>() <= 0.5 * cache.margin_m)
+    return;
+  candidates(x, cache.candidates, cache.margin_m);
+  cache.x_ref_m = x;
+  ++cache.rebuilds;
+}
+
+bool SelfContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                    const SelfContactCandidates& c) const {
+  check_size(x);
+  if (!x.allFinite()) return false;
+  return for_each_active(x, c, false, false, false,
+                         [](const SelfContactPair&, double, const Vector12d&, const Matrix12d&) {});
+}
+
 void SelfContactBarrier::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
-                                    SelfContactCandidates& out) const {
+                                    SelfContactCandidates& out, double extra_margin_m) const {
   check_size(x);
   for (Eigen::Index i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i]))
       throw InvalidInput("SelfContactBarrier::candidates",
                          {{"x[" + std::to_string(i) + "]", num(x[i]), "must be finite (m)"}});
+  if (!(extra_margin_m >= 0) || !std::isfinite(extra_margin_m))
+    throw InvalidInput("SelfContactBarrier::candidates",
+                       {{"extra_margin_m", num(extra_margin_m), "must be finite and >= 0 (m)"}});
   out.point_triangle.clear();
   out.edge_edge.clear();
   // Two primitives within distance r of each other have boxes, each inflated by r/2, that
   // overlap (the box gap is at most the Euclidean distance).
-  const double r = 0.5 * (params_.thickness_m + params_.dhat_m);
+  const double r = 0.5 * (params_.thickness_m + params_.dhat_m) + 0.5 * extra_margin_m;
   const int nv = num_nodes(), nf = static_cast<int>(F_.rows()), ne = static_cast<int>(E_.rows());
   std::vector<Aabb> vb(nv), fb(nf), eb(ne);
   for (int i = 0; i < nv; ++i) {
@@ -307,8 +332,7 @@ bool SelfContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x) 
   if (!x.allFinite()) return false;
   SelfContactCandidates c;
   candidates(x, c);
-  return for_each_active(x, c, false, false, false,
-                         [](const SelfContactPair&, double, const Vector12d&, const Matrix12d&) {});
+  return admissible(x, c);
 }
 
 double SelfContactBarrier::min_gap_m(const Eigen::Ref<const Eigen::VectorXd>& x) const {

@@ -92,6 +92,19 @@ struct SelfContactCandidates {
   std::vector<std::array<int, 2>> edge_edge;       ///< (edge a, edge b), a < b (edge indices)
 };
 
+/// Broad-phase candidates kept between evaluations (a Verlet neighbour list: Verlet 1967,
+/// Phys. Rev. 159, 98): found with the boxes inflated by an extra margin/2, they stay a
+/// superset of the pairs within reach while no node has moved more than margin/2 in any
+/// coordinate from x_ref (each primitive's box then stays inside its enlarged box at
+/// x_ref). Mutable state of one caller (e.g. one Simbody State), never shared between
+/// threads; SelfContactBarrier::update_candidates() refreshes it.
+struct SelfContactCandidateCache {
+  double margin_m = 5e-3;       ///< extra inflation, m (> 0): larger = rarer rebuilds, more pairs
+  Eigen::VectorXd x_ref_m;      ///< positions the candidates were found at (3 #V, m)
+  SelfContactCandidates candidates;
+  long rebuilds = 0;            ///< broad phases run so far
+};
+
 /// One pair within the barrier's support (0 < gap < dhat).
 struct SelfContactPair {
   bool edge_edge = false;         ///< false: point-triangle
@@ -132,8 +145,16 @@ class SelfContactBarrier : public EnergyTerm {
   void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
                    Triplets& hess, bool project_psd) const;
 
-  /// Broad phase at x (3 #V, m; must be finite, else InvalidInput naming the first bad entry).
-  void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, SelfContactCandidates& out) const;
+  /// Broad phase at x (3 #V, m; must be finite, else InvalidInput naming the first bad entry),
+  /// boxes inflated by an extra `extra_margin_m` / 2.
+  void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, SelfContactCandidates& out,
+                  double extra_margin_m = 0.0) const;
+  /// Makes cache.candidates valid at x (3 #V, m, finite): reuses them while every node is
+  /// within margin/2 (per coordinate) of cache.x_ref_m, else runs the broad phase at x.
+  void update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
+                         SelfContactCandidateCache& cache) const;
+  /// admissible() with candidates valid at x.
+  bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c) const;
   /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).
   void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
                     std::vector<SelfContactPair>& out) const;

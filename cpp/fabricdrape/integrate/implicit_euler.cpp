@@ -99,9 +99,11 @@ struct ImplicitEuler::Impl {
       // (Li et al. 2020, IPC, sec. 4): a barrier's Newton step may overshoot into an obstacle.
       double alpha = 1.0;
       bool ok = false;
+      // The path from the accepted state is checked too (SecondOrderProblem::admissible:
+      // continuous collision detection), as IPC's line search does (Li et al. 2020, sec. 4.2).
       for (int k = 0; k < 30 && !ok; ++k, alpha *= 0.5) {
         v_try = v_new + alpha * dv;
-        ok = eval_forces(t1, h, v_try, F_try);
+        ok = eval_forces(t1, h, v_try, F_try) && problem.admissible(t1, x_new, v_try);
       }
       if (!ok) {
         ++stats.nonlinear_convergence_failures;

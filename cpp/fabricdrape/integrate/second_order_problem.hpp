@@ -60,7 +60,10 @@ class SecondOrderProblem {
   /// True if (t, x, v) is a state the problem accepts (for a barrier: every gap > 0), the
   /// same test forces() makes before it returns ForceStatus::inadmissible. An integrator
   /// asks it for a state it is about to accept without having evaluated forces there (CVODE's
-  /// converged Newton iterate). Default: x and v finite.
+  /// converged Newton iterate, ImplicitEuler's line-search candidate). It may also check the
+  /// path from the state last passed to on_step_accepted() (continuous collision
+  /// detection), so it is stricter than forces(): ask it only about candidate next states.
+  /// Default: x and v finite.
   virtual bool admissible(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
                           const Eigen::Ref<const Eigen::VectorXd>& v_m_s) {
     return x_m.allFinite() && v_m_s.allFinite();

@@ -3,11 +3,36 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
+#include "fabricdrape/collision/ccd.hpp"
+#include "fabricdrape/collision/obstacle_ccd.hpp"
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/common/small_matrix.hpp"
 
 namespace fabricdrape {
+namespace {
+
+// Smallest altitude of the rest triangles, m (2 area / longest edge), and its triangle.
+// In a flat rest sheet a node lies this far from the triangle across its opposite edge,
+// the closest non-adjacent pair there is.
+std::pair<double, int> min_rest_altitude_m(const ClothMesh& mesh) {
+  const auto& R = mesh.rest_material_m();
+  double best = std::numeric_limits<double>::infinity();
+  int at = -1;
+  for (int f = 0; f < mesh.num_triangles(); ++f) {
+    const Eigen::Vector2d a(R(f, 0), R(f, 1)), b(R(f, 2), R(f, 3)), c(R(f, 4), R(f, 5));
+    const Eigen::Vector2d e1 = b - a, e2 = c - a;
+    const double area2 = std::abs(e1.x() * e2.y() - e1.y() * e2.x());
+    const double longest = std::max({e1.norm(), e2.norm(), (c - b).norm()});
+    const double h = longest > 0 ? area2 / longest : 0.0;
+    if (h < best) best = h, at = f;
+  }
+  return {best, at};
+}
+
+}  // namespace
 
 ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
                        ClothModelOptions options)
@@ -53,6 +78,36 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
   gravity_ = std::make_unique<GravityEnergy>(masses_, options_.gravity_m_s2);
   // Validate the contact and friction parameters once, with no obstacle.
   CoulombFriction(ContactBarrier(masses_, {}, contact_), friction_);
+  if (options_.self_collision) {
+    SelfContactParameters sp;
+    if (options_.self_contact) {
+      sp = *options_.self_contact;
+    } else {
+      sp.dhat_m = contact_.dhat_m;
+      sp.thickness_m = 2.0 * contact_.thickness_m;
+      sp.gravity_m_s2 = contact_.gravity_m_s2;
+      // Stiffness as for obstacles: at least what stops a node arriving at the impact speed
+      // within 0.1 dhat. The rest-gap value alone (self_contact.hpp, 913 1/s^2) is 1000x
+      // softer and stopped a fold arriving at 0.5 m/s only at a gap of ~e^-140 dhat: a 25 x 25
+      // Example 1 then took 815 steps for 0.3 s, 545 of them refused (measured).
+      const double vi = options_.contact_impact_speed_m_s, dhat = sp.dhat_m;
+      sp.kappa_1_s2 = std::max(kappa_for_rest_gap(dhat, sp.rest_gap_fraction, sp.gravity_m_s2) /
+                                   kSelfContactReferencePairWeight,
+                               vi * vi / (2.0 * ipc_barrier(0.1 * dhat, dhat)));
+    }
+    self_contact_ = std::make_unique<SelfContactBarrier>(mesh_, masses_, sp);
+    // A flat rest sheet must not feel itself (self_contact.hpp, "Limits").
+    const auto [h, f] = min_rest_altitude_m(mesh_);
+    const double reach = sp.thickness_m + sp.dhat_m;
+    if (!(h > reach))
+      throw InvalidInput(
+          "cloth model",
+          {{"mesh triangle " + std::to_string(f), "rest altitude " + format_number(h, 4) + " m",
+            "with self_collision every rest triangle must be taller than the self-contact "
+            "thickness + dhat = " + format_number(reach, 4) +
+                " m (else a flat cloth already feels itself): use a coarser mesh or "
+                "self_collision = false"}});
+  }
 }
 
 ContactBarrier ClothModel::barrier(std::vector<PosedObstacle> obstacles) const {
@@ -60,20 +115,38 @@ ContactBarrier ClothModel::barrier(std::vector<PosedObstacle> obstacles) const {
 }
 
 bool ClothModel::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
-                            const std::vector<PosedObstacle>& obstacles) const {
+                            const std::vector<PosedObstacle>& obstacles,
+                            const SelfContactCandidates* sc) const {
   if (!x.allFinite()) return false;
-  return barrier(obstacles).admissible(x);
+  if (!barrier(obstacles).admissible(x)) return false;
+  if (!self_contact_) return true;
+  return sc ? self_contact_->admissible(x, *sc) : self_contact_->admissible(x);
+}
+
+bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x1,
+                                 const std::vector<PosedObstacle>& obstacles) const {
+  if (!obstacles.empty() &&
+      first_unsafe_obstacle_path(x0, x1, obstacles, contact_.thickness_m) >= 0)
+    return false;
+  return !self_contact_ ||
+         max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m()) >= 1.0;
 }
 
 void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>& v,
                         const std::vector<PosedObstacle>& obstacles,
-                        Eigen::Ref<Eigen::VectorXd> F, Eigen::VectorXd* contact_force) const {
+                        Eigen::Ref<Eigen::VectorXd> F, Eigen::VectorXd* contact_force,
+                        const SelfContactCandidates* sc) const {
   // F = -dE/dx for the conservative terms
   Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
   membrane_->add_gradient(x, grad);
   bending_->add_gradient(x, grad);
   gravity_->add_gradient(x, grad);
+  if (self_contact_ && sc)
+    self_contact_->add_gradient(x, *sc, grad);
+  else if (self_contact_)
+    self_contact_->add_gradient(x, grad);
   F = -grad;
   // damping: -alpha M v and the membrane strain-rate term
   F.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
@@ -133,7 +206,8 @@ void append_nsd_node_blocks(const Triplets& in, int num_nodes, Triplets& K) {
 void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& v,
                            const std::vector<PosedObstacle>& obstacles, Triplets& K,
-                           Triplets& C, JacobianKind kind) const {
+                           Triplets& C, JacobianKind kind,
+                           const SelfContactCandidates* sc) const {
   const bool newton = kind == JacobianKind::newton;
   const bool psd = newton || options_.project_psd;
   // Hessians of the conservative terms; K = -H.
@@ -151,6 +225,12 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     b.contacts(x, cs);  // once for the barrier, friction and damping
     b.add_hessian(cs, H, psd);
   }
+  // Self-contact pairs couple nodes of distant triangles: these 12 x 12 blocks lie outside
+  // the mesh's 1-ring pattern (the Newton matrix's pattern then changes with the pairs).
+  if (self_contact_ && sc)
+    self_contact_->add_hessian(x, *sc, H, psd);
+  else if (self_contact_)
+    self_contact_->add_hessian(x, H, psd);
   K.clear();
   K.reserve(H.size() + 18 * masses_.size());
   for (const auto& t : H) K.emplace_back(t.row(), t.col(), -t.value());
@@ -189,6 +269,7 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
   e.bending_J = bending_->value(x);
   e.gravity_J = gravity_->value(x);
   e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
+  e.self_contact_J = self_contact_ ? self_contact_->value(x) : 0.0;
   return e;
 }
 

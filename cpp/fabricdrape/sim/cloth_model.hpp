@@ -18,6 +18,7 @@
 #include "fabricdrape/contact/contact_damping.hpp"
 #include "fabricdrape/contact/friction.hpp"
 #include "fabricdrape/contact/obstacle_shape.hpp"
+#include "fabricdrape/contact/self_contact.hpp"
 #include "fabricdrape/energy/bending.hpp"
 #include "fabricdrape/energy/energy_term.hpp"
 #include "fabricdrape/energy/gravity.hpp"
@@ -71,6 +72,16 @@ struct ClothModelOptions {
   double contact_damping_1_s = kDefaultContactDamping_1_s;
   /// Project element Hessians to PSD (keeps the Newton matrix SPD).
   bool project_psd = true;
+  /// Self-collision: the cloth's barrier against itself (contact/self_contact.hpp) in the
+  /// forces and Jacobians, its gaps in admissible(), and continuous collision detection of
+  /// every step in path_admissible(). On by default: real cloth never passes through
+  /// itself. Needs every rest triangle taller than self_contact thickness + dhat.
+  bool self_collision = true;
+  /// Self-contact parameters; unless set, thickness_m is twice the obstacle contact offset
+  /// (two half thicknesses: the fabric's thickness), dhat_m the obstacle barrier's, and
+  /// kappa like the obstacles' (the larger of the rest-gap value and the impact value for
+  /// contact_impact_speed_m_s), so that two layers at rest lie about thickness + dhat apart.
+  std::optional<SelfContactParameters> self_contact;
 };
 
 /// Which Jacobians ClothModel::jacobians returns.
@@ -92,8 +103,8 @@ enum class JacobianKind {
 
 /// Forces and Jacobians at one state, for statistics.
 struct ClothEnergies {
-  double membrane_J = 0, bending_J = 0, gravity_J = 0, contact_J = 0;
-  double total_J() const { return membrane_J + bending_J + gravity_J + contact_J; }
+  double membrane_J = 0, bending_J = 0, gravity_J = 0, contact_J = 0, self_contact_J = 0;
+  double total_J() const { return membrane_J + bending_J + gravity_J + contact_J + self_contact_J; }
 };
 
 class ClothModel {
@@ -117,9 +128,27 @@ class ClothModel {
   /// The barrier against `obstacles` (posed at the evaluation time).
   ContactBarrier barrier(std::vector<PosedObstacle> obstacles) const;
 
-  /// True when x is finite and no node is at or inside the contact offset of an obstacle.
+  /// The self-contact barrier, or nullptr when options().self_collision is false.
+  const SelfContactBarrier* self_contact() const { return self_contact_.get(); }
+
+  /// True when x is finite, no node is at or inside the contact offset of an obstacle and
+  /// (with self-collision) every non-adjacent pair of the cloth has a positive gap.
+  /// `self_candidates`: self-contact broad-phase candidates valid at x (e.g. from a
+  /// SelfContactCandidateCache); if null, the broad phase runs here (every overload below
+  /// takes the same optional argument).
   bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x_m,
-                  const std::vector<PosedObstacle>& obstacles) const;
+                  const std::vector<PosedObstacle>& obstacles,
+                  const SelfContactCandidates* self_candidates = nullptr) const;
+
+  /// Continuous collision detection of the straight step x0 -> x1 (3 #V each, m; x0
+  /// admissible, x1 admissible): true when no node's path enters an obstacle's contact
+  /// offset (collision/obstacle_ccd.hpp) and, with self-collision, no pair of the cloth
+  /// closes to within 10 % of its gap at x0 (additive CCD, collision/ccd.hpp: t = 1 is
+  /// safe), so a step that tunnels cloth through cloth or through a body is refused.
+  /// `obstacles` posed at the step's end.
+  bool path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
+                       const Eigen::Ref<const Eigen::VectorXd>& x1_m,
+                       const std::vector<PosedObstacle>& obstacles) const;
 
   /// Total force on the nodes (3 #V, N), written into F. Requires admissible(x).
   /// If `contact_force_N` is given, the per-node contact + friction force (3 #V, N) is
@@ -127,7 +156,8 @@ class ClothModel {
   void forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
               const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
               const std::vector<PosedObstacle>& obstacles, Eigen::Ref<Eigen::VectorXd> F_N,
-              Eigen::VectorXd* contact_force_N = nullptr) const;
+              Eigen::VectorXd* contact_force_N = nullptr,
+              const SelfContactCandidates* self_candidates = nullptr) const;
 
   /// Contact (barrier) + friction force of `obstacles` on the nodes (3 #V, N), into `out`.
   void contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
@@ -140,7 +170,8 @@ class ClothModel {
   void jacobians(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                  const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                  const std::vector<PosedObstacle>& obstacles, Triplets& K, Triplets& C,
-                 JacobianKind kind = JacobianKind::exact) const;
+                 JacobianKind kind = JacobianKind::exact,
+                 const SelfContactCandidates* self_candidates = nullptr) const;
 
   /// Potential energies by term, J.
   ClothEnergies energies(const Eigen::Ref<const Eigen::VectorXd>& x_m,
@@ -157,6 +188,7 @@ class ClothModel {
   std::unique_ptr<MembraneEnergy> membrane_;
   std::unique_ptr<BendingEnergy> bending_;
   std::unique_ptr<GravityEnergy> gravity_;
+  std::unique_ptr<SelfContactBarrier> self_contact_;  // null without self-collision
 };
 
 }  // namespace fabricdrape

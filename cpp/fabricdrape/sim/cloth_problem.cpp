@@ -8,6 +8,7 @@ namespace fabricdrape {
 ClothProblem::ClothProblem(const Scene& scene, SimTK::State state)
     : scene_(scene), work_(state), accepted_(std::move(state)), pattern_(scene.model().mesh()) {
   last_accepted_t_ = accepted_.getTime();
+  accepted_x_ = scene_.cloth().positions(accepted_);
   const Eigen::VectorXd& m = scene_.model().masses_kg();
   masses3_.resize(3 * m.size());
   for (Eigen::Index i = 0; i < m.size(); ++i) masses3_.segment<3>(3 * i).setConstant(m(i));
@@ -28,8 +29,14 @@ bool ClothProblem::load(SimTK::State& s, double t, const Eigen::Ref<const Eigen:
 
 bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                               const Eigen::Ref<const Eigen::VectorXd>& v) {
-  if (load(work_, t, x, v)) return true;
+  if (!load(work_, t, x, v)) {
+    ++inadmissible_;
+    return false;
+  }
+  if (scene_.model().path_admissible(accepted_x_, x, scene_.cloth().posed_obstacles(work_)))
+    return true;
   ++inadmissible_;
+  ++ccd_refusals_;
   return false;
 }
 
@@ -80,6 +87,7 @@ void ClothProblem::on_step_accepted(double t, const Eigen::Ref<const Eigen::Vect
   // Stored, not realized: realizing every accepted state would cost a force evaluation.
   accepted_.setTime(t);
   scene_.cloth().set_state(accepted_, x, v);
+  accepted_x_ = x;
   if (scene_.num_obstacles() == 0) {
     last_accepted_t_ = t;
     return;

@@ -29,7 +29,9 @@ class ClothProblem : public SecondOrderProblem {
                               const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                               Eigen::SparseMatrix<double>& K_N_m,
                               Eigen::SparseMatrix<double>& C_N_s_m) override;
-  /// Loads the state into the work State and asks the cloth subsystem (every gap > 0).
+  /// Loads the state into the work State and asks the cloth subsystem (every gap > 0), then
+  /// checks the straight path from the last accepted state by continuous collision
+  /// detection (ClothModel::path_admissible): a converged step that tunnels is refused.
   bool admissible(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
                   const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
   /// K and C are returned symmetrised (see force_jacobians).
@@ -46,8 +48,11 @@ class ClothProblem : public SecondOrderProblem {
 
   /// The State at the last accepted step (or the initial one); realize it as needed.
   const SimTK::State& accepted_state() const { return accepted_; }
-  /// Counts of refused (inadmissible) trial states.
+  /// Counts of refused (inadmissible) trial states, CCD refusals included.
   long inadmissible_states() const { return inadmissible_; }
+  /// Converged iterates refused by continuous collision detection alone (their end state
+  /// was admissible, the path from the last accepted state was not).
+  long ccd_refusals() const { return ccd_refusals_; }
 
  private:
   // Sets time, prescribed motion and Z, realizes to Velocity; false if not admissible.
@@ -66,6 +71,8 @@ class ClothProblem : public SecondOrderProblem {
 
   Triplets K_, C_;
   long inadmissible_ = 0;
+  long ccd_refusals_ = 0;
+  Eigen::VectorXd accepted_x_;  // positions of accepted_, m (the CCD's start)
   std::vector<double> jacobian_contact_stiffness_;
   bool stale_ = false;
   double last_accepted_t_ = 0.0;  // s, for the step size in stiffness_changed()

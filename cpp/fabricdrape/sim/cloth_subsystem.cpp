@@ -47,7 +47,24 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     z_ = allocateZ(s, z);
     forces_ = allocateCacheEntry(s, SimTK::Stage::Dynamics,
                                  new SimTK::Value<Eigen::VectorXd>(Eigen::VectorXd::Zero(n())));
+    // The self-contact Verlet list lives with each State (mutable per-State storage that no
+    // stage change invalidates): the broad phase then runs only when some node has moved
+    // more than margin/2 since the last one, not on every evaluation.
+    self_cache_ = allocateLazyCacheEntry(s, SimTK::Stage::Topology,
+                                         new SimTK::Value<SelfContactCandidateCache>());
     return 0;
+  }
+
+  // Self-contact candidates valid at the positions of `s`, or null without self-collision.
+  const SelfContactCandidates* self_candidates(const SimTK::State& s) const {
+    const SelfContactBarrier* self = model_->self_contact();
+    if (!self) return nullptr;
+    const auto xs = x(s);
+    if (!xs.allFinite()) return nullptr;  // the model then runs (and reports) its own checks
+    SelfContactCandidateCache& c =
+        SimTK::Value<SelfContactCandidateCache>::updDowncast(updCacheEntry(s, self_cache_)).upd();
+    self->update_candidates(xs, c);
+    return &c.candidates;
   }
 
   Eigen::Map<const Eigen::VectorXd> x(const SimTK::State& s) const { return view(getZ(s), 0, n()); }
@@ -106,7 +123,7 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     Eigen::VectorXd& F = SimTK::Value<Eigen::VectorXd>::updDowncast(updCacheEntry(s, forces_)).upd();
     F.resize(n());
     const std::vector<PosedObstacle> obst = posed(s);
-    model_->forces(x(s), v(s), obst, F);
+    model_->forces(x(s), v(s), obst, F, nullptr, self_candidates(s));
     if (!obstacles_.empty()) {
       SimTK::Vector_<SimTK::SpatialVec>& body_forces =
           getMultibodySystem().updRigidBodyForces(s, SimTK::Stage::Dynamics);
@@ -142,6 +159,7 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
   std::vector<ObstacleBinding> obstacles_;
   mutable SimTK::ZIndex z_;  // topology-stage indices (Simbody's idiom for subsystems)
   mutable SimTK::CacheEntryIndex forces_;
+  mutable SimTK::CacheEntryIndex self_cache_;
 };
 
 const ClothGuts& cloth_guts(const ClothSubsystem& c) {
@@ -198,7 +216,8 @@ std::vector<PosedObstacle> ClothSubsystem::posed_obstacles(const SimTK::State& s
 }
 
 bool ClothSubsystem::admissible(const SimTK::State& s) const {
-  return model().admissible(cloth_guts(*this).x(s), posed_obstacles(s));
+  const ClothGuts& g = cloth_guts(*this);
+  return model().admissible(g.x(s), posed_obstacles(s), g.self_candidates(s));
 }
 
 const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {
@@ -208,7 +227,7 @@ const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {
 void ClothSubsystem::calc_jacobians(const SimTK::State& s, Triplets& K, Triplets& C,
                                     JacobianKind kind) const {
   const ClothGuts& g = cloth_guts(*this);
-  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C, kind);
+  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C, kind, g.self_candidates(s));
 }
 
 std::vector<SimTK::SpatialVec> ClothSubsystem::obstacle_reactions(const SimTK::State& s) const {

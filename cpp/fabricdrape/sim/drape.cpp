@@ -2,9 +2,35 @@
 
 #include <cmath>
 
+#include "fabricdrape/collision/self_intersection.hpp"
 #include "fabricdrape/common/error.hpp"
 
 namespace fabricdrape {
+
+void Drape::check_self_start(const SelfContactBarrier& self, const Eigen::VectorXd& x0) const {
+  // A start that crosses itself (exact triangle-triangle test) or brings non-adjacent parts
+  // within the self-contact thickness is refused before any time is spent, saying where.
+  const ClothMesh& mesh = scene_.model().mesh();
+  const Eigen::MatrixX3d V = Eigen::Map<const Eigen::Matrix<double, -1, 3, Eigen::RowMajor>>(
+      x0.data(), x0.size() / 3, 3);
+  const auto pairs = self_intersecting_triangle_pairs(V, mesh.triangles());
+  ViolationList v("drape start: the cloth intersects itself");
+  if (!pairs.empty()) {
+    const auto [f, g] = pairs.front();
+    const Eigen::Vector3d c = (V.row(mesh.triangles()(f, 0)) + V.row(mesh.triangles()(f, 1)) +
+                               V.row(mesh.triangles()(f, 2))).transpose() / 3.0;
+    v.add("triangles " + std::to_string(f) + " and " + std::to_string(g),
+          "intersect near (" + format_number(c.x(), 4) + ", " + format_number(c.y(), 4) + ", " +
+              format_number(c.z(), 4) + ") m (" + std::to_string(pairs.size()) +
+              " intersecting pairs)",
+          "the cloth must start free of self-intersections");
+  } else if (!self.admissible(x0)) {
+    v.add("self-contact gap", format_number(self.min_gap_m(x0), 4) + " m",
+          "non-adjacent parts of the cloth must start farther apart than the self-contact "
+          "thickness " + format_number(self.thickness_m(), 3) + " m");
+  }
+  v.throw_if_any();
+}
 
 Drape::Drape(Scene& scene, DrapeOptions options) : scene_(scene), options_(std::move(options)) {
   SimTK::State s0 = scene_.initial_state();
@@ -35,6 +61,7 @@ Drape::Drape(Scene& scene, DrapeOptions options) : scene_(scene), options_(std::
     if (count > 5) v.add("nodes", std::to_string(count) + " inside", "only the first 5 are listed");
     v.throw_if_any();
   }
+  if (const SelfContactBarrier* self = cloth.model().self_contact()) check_self_start(*self, x0);
   problem_ = std::make_unique<ClothProblem>(scene_, s0);
   if (options_.integrator == IntegratorKind::cvode)
     cvode_ = std::make_unique<CvodeIntegrator>(*problem_, 0.0, x0, v0, options_.cvode);

@@ -72,6 +72,8 @@ class Drape {
   const Scene& scene() const { return scene_; }
   const DrapeOptions& options() const { return options_; }
   long inadmissible_states() const { return problem_->inadmissible_states(); }
+  /// Of those, the converged steps refused by continuous collision detection alone.
+  long ccd_refusals() const { return problem_->ccd_refusals(); }
 
   /// Kinetic energy 1/2 sum m_i |v_i|^2, J.
   double kinetic_energy_J() const;
@@ -92,6 +94,10 @@ class Drape {
   std::vector<Eigen::Index> step_limiting_components(int count) const;
 
  private:
+  // Throws InvalidInput when the start x0 (3 #V, m) crosses itself or is within the
+  // self-contact thickness somewhere.
+  void check_self_start(const SelfContactBarrier& self, const Eigen::VectorXd& x0) const;
+
   Scene& scene_;
   DrapeOptions options_;
   std::unique_ptr<ClothProblem> problem_;

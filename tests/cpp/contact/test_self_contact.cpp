@@ -415,3 +415,37 @@ TEST(SelfContact, TimingsFiftyByFifty) {
     if (std::string(label) == "flat") EXPECT_EQ(pairs.size(), 0u);
   }
 }
+
+TEST(SelfContact, CachedCandidatesGiveTheSameBarrierUntilRebuilt) {
+  // The Verlet list: after random moves of up to margin/2 per coordinate, the cached
+  // candidates give the same value and gradient as a fresh broad phase (to round-off) with
+  // no rebuild; a larger move triggers exactly one rebuild.
+  Crumpled c = crumpled(3, 0.3, 1.5e-3, 3e-4);
+  const SelfContactBarrier B(c.mesh, c.mass);
+  SelfContactCandidateCache cache;
+  cache.margin_m = 2e-3;
+  B.update_candidates(c.x, cache);
+  EXPECT_EQ(cache.rebuilds, 1);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int k = 0; k < 20; ++k) {
+    Eigen::VectorXd x = c.x;
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 0.99 * 0.5 * cache.margin_m * U(rng);
+    if (!B.admissible(x)) continue;
+    B.update_candidates(x, cache);
+    SelfContactCandidates fresh;
+    B.candidates(x, fresh);
+    Eigen::VectorXd g1 = Eigen::VectorXd::Zero(x.size()), g2 = g1;
+    B.add_gradient(x, cache.candidates, g1);
+    B.add_gradient(x, fresh, g2);
+    EXPECT_NEAR(B.value(x, cache.candidates), B.value(x, fresh), 1e-12 * std::abs(B.value(x, fresh)));
+    EXPECT_LE((g1 - g2).norm(), 1e-12 * g2.norm() + 1e-300);
+  }
+  EXPECT_EQ(cache.rebuilds, 1);
+  Eigen::VectorXd far = c.x;
+  far[0] += cache.margin_m;  // one coordinate beyond margin/2
+  B.update_candidates(far, cache);
+  EXPECT_EQ(cache.rebuilds, 2);
+  cache.margin_m = -1;
+  EXPECT_THROW(B.update_candidates(far, cache), InvalidInput);
+}

@@ -8,6 +8,8 @@
 #include <Eigen/SparseCore>
 #include <random>
 
+#include "fabricdrape/collision/self_intersection.hpp"
+#include "support/folded_sheet.hpp"
 #include "support/seed_fabrics.hpp"
 
 using namespace fabricdrape;
@@ -132,4 +134,108 @@ TEST(ClothModel, NewtonMatrixKeepsMembraneAndContactAndDropsBendingCouplings) {
     }
   EXPECT_GT(bending_off, 0.0);  // the exact one really has bending couplings
   EXPECT_GT(off_scale, 0.0);
+}
+
+// ---- self-collision -----------------------------------------------------------------------
+
+TEST(ClothModel, ExactJacobiansWithSelfContactMatchFiniteDifferences) {
+  // A sheet folded onto itself with the layers inside the self-contact barrier's support:
+  // K includes the self-contact pair Hessians (12 x 12 blocks between distant nodes).
+  ClothModelOptions o;
+  o.project_psd = false;
+  const ClothModel m(make_rectangle(0.08, 0.04, 5, 3), {Fabric(test::seed_table1())}, o);
+  ASSERT_NE(m.self_contact(), nullptr);
+  const double th = m.self_contact()->thickness_m(), dhat = m.self_contact()->dhat_m();
+  Eigen::VectorXd x = test::folded_sheet(m.mesh(), th + 0.4 * dhat, 0.0);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += 5e-5 * u(rng);
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(x.size());
+  ASSERT_TRUE(m.admissible(x, {}));
+  std::vector<SelfContactPair> pairs;
+  m.self_contact()->active_pairs(x, pairs);
+  ASSERT_GT(pairs.size(), 10u);  // the test must exercise the term
+  const Eigen::Index n = x.size();
+  Triplets Kt, Ct;
+  m.jacobians(x, v, {}, Kt, Ct, JacobianKind::exact);
+  const Eigen::MatrixXd K = dense(Kt, n);
+  Eigen::MatrixXd Kfd(n, n);
+  const double h = 1e-9;
+  Eigen::VectorXd Fp(n), Fm(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Eigen::VectorXd xp = x, xm = x;
+    xp[j] += h;
+    xm[j] -= h;
+    m.forces(xp, v, {}, Fp);
+    m.forces(xm, v, {}, Fm);
+    Kfd.col(j) = (Fp - Fm) / (2 * h);
+  }
+  EXPECT_LE((K - Kfd).norm(), 1e-5 * Kfd.norm());
+  // and the forces contain the barrier: without self-collision they differ by its gradient
+  ClothModelOptions off = o;
+  off.self_collision = false;
+  const ClothModel m0(make_rectangle(0.08, 0.04, 5, 3), {Fabric(test::seed_table1())}, off);
+  Eigen::VectorXd F(n), F0(n), g = Eigen::VectorXd::Zero(n);
+  m.forces(x, v, {}, F);
+  m0.forces(x, v, {}, F0);
+  m.self_contact()->add_gradient(x, g);
+  EXPECT_LE((F - F0 + g).norm(), 1e-12 * g.norm());
+  EXPECT_GT(g.norm(), 0.0);
+}
+
+TEST(ClothModel, TunnellingStepIsRefusedByCcdThoughBothEndsAreAdmissible) {
+  const ClothModel m(make_rectangle(0.16, 0.08, 9, 5), {Fabric(test::seed_table1())});
+  const double sep = 0.01;
+  const Eigen::VectorXd x0 = test::folded_sheet(m.mesh(), sep, 0.0);
+  // The upper half, except its column next to the fold, moved 2 sep down: through the lower
+  // half, 1 cm below it (the crossing triangles share no node with the ones they cross, so
+  // the exact intersection test sees them).
+  // They are also shifted 6 mm sideways, so that no crossing edge runs exactly through an
+  // edge of the lower half (the mirrored grid lines coincide).
+  Eigen::VectorXd x1 = x0;
+  const Eigen::MatrixX2d& uv = m.mesh().pattern_uv_m();
+  const double next_to_fold_u = 0.5 * (uv.col(0).minCoeff() + uv.col(0).maxCoeff()) + 0.02;
+  for (Eigen::Index i = 0; i < m.num_nodes(); ++i)
+    if (uv(i, 0) > next_to_fold_u + 1e-9) {
+      x1[3 * i + 1] -= 2 * sep;
+      x1[3 * i + 2] += 0.006;
+    }
+  ASSERT_TRUE(m.admissible(x0, {}));
+  EXPECT_TRUE(m.admissible(x1, {}));  // every pair gap > 0 at the end state ...
+  EXPECT_GT(count_self_intersections(m.mesh(), x1), 0);  // ... yet it crosses itself
+  EXPECT_FALSE(m.path_admissible(x0, x1, {}));
+  // A 2 mm step down (gap 9 -> 7 mm) is fine; the same steps with self-collision off pass.
+  Eigen::VectorXd x2 = x0;
+  for (Eigen::Index i = 0; i < m.num_nodes(); ++i)
+    if (test::in_upper_half(m.mesh(), i)) x2[3 * i + 1] -= 0.002;
+  EXPECT_TRUE(m.path_admissible(x0, x2, {}));
+  ClothModelOptions off;
+  off.self_collision = false;
+  const ClothModel m0(make_rectangle(0.16, 0.08, 9, 5), {Fabric(test::seed_table1())}, off);
+  EXPECT_TRUE(m0.path_admissible(x0, x1, {}));
+}
+
+TEST(ClothModel, TunnellingThroughAThinObstacleIsRefusedByCcd) {
+  const ClothModel m(make_rectangle(0.04, 0.04, 3, 3), {Fabric(test::seed_table1())});
+  const std::vector<PosedObstacle> plate{PosedObstacle(Box{Eigen::Vector3d(1, 0.001, 1)}, Pose{})};
+  Eigen::VectorXd x0(3 * 9), x1(3 * 9);
+  for (int i = 0; i < 9; ++i) {
+    x0.segment<3>(3 * i) << 0.02 * (i % 3), 0.01, 0.02 * (i / 3);
+    x1.segment<3>(3 * i) << 0.02 * (i % 3), -0.01, 0.02 * (i / 3);
+  }
+  ASSERT_TRUE(m.admissible(x0, plate));
+  ASSERT_TRUE(m.admissible(x1, plate));
+  EXPECT_FALSE(m.path_admissible(x0, x1, plate));
+}
+
+TEST(ClothModel, SelfCollisionRefusesRestMeshFinerThanTheContactReach) {
+  try {  // 1 mm spacing: altitude 0.7 mm < thickness + dhat = 2 mm
+    ClothModel(make_rectangle(0.01, 0.01, 11, 11), {Fabric(test::seed_table1())});
+    FAIL() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("self_collision"), std::string::npos) << e.what();
+  }
+  ClothModelOptions off;
+  off.self_collision = false;
+  EXPECT_NO_THROW(ClothModel(make_rectangle(0.01, 0.01, 11, 11), {Fabric(test::seed_table1())}, off));
 }

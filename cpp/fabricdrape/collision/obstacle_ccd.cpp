@@ -1,0 +1,57 @@
+#include "fabricdrape/collision/obstacle_ccd.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+
+int first_unsafe_obstacle_path(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                               const Eigen::Ref<const Eigen::VectorXd>& x1,
+                               const std::vector<PosedObstacle>& obstacles, double offset,
+                               const ObstacleCcdOptions& options) {
+  ViolationList v("first_unsafe_obstacle_path");
+  if (x0.size() != x1.size() || x0.size() % 3 != 0)
+    v.add("x1", "size " + std::to_string(x1.size()),
+          "x0 and x1 must have the same size 3 #V (x0: " + std::to_string(x0.size()) + ")");
+  if (!x0.allFinite()) v.add("x0_m", "non-finite", "positions must be finite");
+  if (!x1.allFinite()) v.add("x1_m", "non-finite", "positions must be finite");
+  if (!(offset >= 0) || !std::isfinite(offset)) v.add("offset_m", format_number(offset), "must be finite and >= 0 (m)");
+  const double eta = options.conservative_rescaling;
+  if (!(eta > 0 && eta < 1)) v.add("conservative_rescaling", format_number(eta), "must be in (0, 1)");
+  if (options.max_iterations < 1)
+    v.add("max_iterations", std::to_string(options.max_iterations), "must be >= 1");
+  v.throw_if_any();
+  const Eigen::Index nodes = x0.size() / 3;
+  for (Eigen::Index i = 0; i < nodes; ++i) {
+    const Eigen::Vector3d p0 = x0.segment<3>(3 * i), p1 = x1.segment<3>(3 * i);
+    const Eigen::Vector3d d = p1 - p0;
+    const double len = d.norm();
+    if (len == 0.0) continue;  // the end state's own gap check covers it
+    for (const PosedObstacle& o : obstacles) {
+      const double g1 = o.distance_m(p1) - offset;
+      if (!(g1 > 0)) return static_cast<int>(i);
+      if (g1 > len) continue;   // the whole segment lies in the empty ball around p1
+      double t = 0.0;
+      bool safe = false;
+      for (int k = 0; k < options.max_iterations; ++k) {
+        if ((1.0 - t) * len <= g1) {  // the rest of the path lies in the ball around p1
+          safe = true;
+          break;
+        }
+        const double g = o.distance_m(p0 + t * d) - offset;
+        if (!(g > 0)) break;
+        t += eta * g / len;
+        if (t >= 1.0) {
+          safe = true;
+          break;
+        }
+      }
+      if (!safe) return static_cast<int>(i);
+    }
+  }
+  return -1;
+}
+
+}  // namespace fabricdrape
