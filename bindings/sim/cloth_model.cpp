@@ -57,7 +57,10 @@ void define_cloth_model(py::module_& m) {
       .def_property_readonly("masses_kg", &ClothModel::masses_kg, "#V, kg")
       .def_property_readonly("contact_parameters", &ClothModel::contact_parameters)
       .def_property_readonly("friction_parameters", &ClothModel::friction_parameters)
-      .def("admissible", &ClothModel::admissible, py::arg("x_m"), py::arg("obstacles"))
+      .def("admissible", [](const ClothModel& c, const Eigen::VectorXd& x,
+                            const std::vector<PosedObstacle>& obst) {
+        return c.admissible(x, obst);
+      }, py::arg("x_m"), py::arg("obstacles"))
       .def("energies", &ClothModel::energies, py::arg("x_m"), py::arg("obstacles"))
       .def("strains", [](const ClothModel& c, const Eigen::VectorXd& x) {
         return c.membrane().strains(x);

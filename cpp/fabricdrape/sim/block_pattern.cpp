@@ -47,7 +47,8 @@ bool BlockPattern::assemble(const Triplets& triplets, bool symmetrize,
 }
 
 bool BlockPattern::assemble(const Triplets& triplets, bool symmetrize,
-                            Eigen::SparseMatrix<double>& out, Cache& cache) const {
+                            Eigen::SparseMatrix<double>& out, Cache& cache,
+                            Triplets* outside) const {
   const Eigen::Index n = size();
   const bool same = out.rows() == n && out.cols() == n && out.isCompressed() &&
                     out.nonZeros() == static_cast<Eigen::Index>(inner_.size()) &&
@@ -71,7 +72,11 @@ bool BlockPattern::assemble(const Triplets& triplets, bool symmetrize,
     if (cache.row[i] != t.row() || cache.col[i] != t.col()) {
       if (t.row() < 0 || t.col() < 0 || t.row() >= n || t.col() >= n) return false;
       const Eigen::Index k = position(t.row(), t.col());
-      if (k < 0) return false;
+      if (k < 0) {
+        if (!outside) return false;
+        outside->push_back(t);
+        continue;
+      }
       cache.row[i] = t.row();
       cache.col[i] = t.col();
       cache.pos[i] = k;

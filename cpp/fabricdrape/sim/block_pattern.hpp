@@ -39,9 +39,12 @@ class BlockPattern {
     std::vector<int> row, col;
     std::vector<Eigen::Index> pos;
   };
-  /// As assemble() above, using and updating `cache`.
+  /// As assemble() above, using and updating `cache`. With `outside` given, triplets (in
+  /// range) that lie outside the pattern are appended there instead of failing, and `out`
+  /// holds the rest (the caller adds them: self-contact pairs couple distant nodes); put
+  /// such triplets last so the cached positions of the others stay valid.
   bool assemble(const Triplets& triplets, bool symmetrize, Eigen::SparseMatrix<double>& out,
-                Cache& cache) const;
+                Cache& cache, Triplets* outside = nullptr) const;
 
  private:
   // Position in the value array of entry (r, c), or -1 outside the pattern.

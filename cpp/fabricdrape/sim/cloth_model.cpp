@@ -225,12 +225,6 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     b.contacts(x, cs);  // once for the barrier, friction and damping
     b.add_hessian(cs, H, psd);
   }
-  // Self-contact pairs couple nodes of distant triangles: these 12 x 12 blocks lie outside
-  // the mesh's 1-ring pattern (the Newton matrix's pattern then changes with the pairs).
-  if (self_contact_ && sc)
-    self_contact_->add_hessian(x, *sc, H, psd);
-  else if (self_contact_)
-    self_contact_->add_hessian(x, H, psd);
   K.clear();
   K.reserve(H.size() + 18 * masses_.size());
   for (const auto& t : H) K.emplace_back(t.row(), t.col(), -t.value());
@@ -259,6 +253,16 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
       fr.add_jacobian_x(x, v, cs, K);
       cd.add_jacobian_x(x, v, cs, K);
     }
+  }
+  // Self-contact pairs couple nodes of distant triangles: their 12 x 12 blocks lie outside
+  // the mesh's 1-ring pattern and come last (BlockPattern keeps the others' positions).
+  if (self_contact_) {
+    Triplets Hs;
+    if (sc)
+      self_contact_->add_hessian(x, *sc, Hs, psd);
+    else
+      self_contact_->add_hessian(x, Hs, psd);
+    for (const auto& t : Hs) K.emplace_back(t.row(), t.col(), -t.value());
   }
 }
 

@@ -69,8 +69,20 @@ ForceStatus ClothProblem::force_jacobians(double t, const Eigen::Ref<const Eigen
   // cheaper than sparse LU, so the Jacobians are symmetrised. Both go straight into the
   // mesh's fixed block pattern (block_pattern.hpp); a triplet outside it (not expected from
   // JacobianKind::newton) falls back to the general assembly.
-  if (pattern_.assemble(K_, true, K, K_cache_) && pattern_.assemble(C_, true, C, C_cache_))
+  // Self-contact pairs couple nodes outside the 1-ring: those entries come back in
+  // outside_ and are added as a small symmetric sparse matrix (the Newton matrix's pattern
+  // then changes with the pairs, and the factorisation redoes its analysis).
+  outside_.clear();
+  if (pattern_.assemble(K_, true, K, K_cache_, &outside_) &&
+      pattern_.assemble(C_, true, C, C_cache_)) {
+    if (!outside_.empty()) {
+      Eigen::SparseMatrix<double> S(K.rows(), K.cols());
+      S.setFromTriplets(outside_.begin(), outside_.end());
+      const Eigen::SparseMatrix<double> St = S.transpose();
+      K += 0.5 * (S + St);
+    }
     return ForceStatus::ok;
+  }
   const Eigen::Index n = num_dofs();
   K.resize(n, n);
   C.resize(n, n);

@@ -69,7 +69,7 @@ class ClothProblem : public SecondOrderProblem {
   std::vector<double> contact_stiffness(const SimTK::State& s) const;
   bool stiffness_changed(const std::vector<double>& k, double h_s) const;
 
-  Triplets K_, C_;
+  Triplets K_, C_, outside_;
   long inadmissible_ = 0;
   long ccd_refusals_ = 0;
   Eigen::VectorXd accepted_x_;  // positions of accepted_, m (the CCD's start)

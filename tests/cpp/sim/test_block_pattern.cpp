@@ -79,3 +79,24 @@ TEST(BlockPattern, TripletOutsideThePatternIsReported) {
   Triplets outside{{0, static_cast<int>(P.size()), 1.0}};
   EXPECT_FALSE(P.assemble(outside, false, A));
 }
+
+TEST(BlockPattern, TripletsOutsideThePatternAreHandedBackWhenAsked) {
+  const ClothMesh mesh = make_rectangle(0.2, 0.1, 6, 4);
+  const BlockPattern P(mesh);
+  Triplets t = random_triplets(mesh, 3);
+  const Eigen::Index n = P.size();
+  // node 0 and the last node share no triangle
+  t.emplace_back(0, static_cast<int>(n) - 1, 2.5);
+  t.emplace_back(static_cast<int>(n) - 1, 0, 2.5);
+  Eigen::SparseMatrix<double> ref(n, n), A;
+  ref.setFromTriplets(t.begin(), t.end());
+  BlockPattern::Cache cache;
+  EXPECT_FALSE(P.assemble(t, false, A, cache));
+  Triplets outside;
+  BlockPattern::Cache cache2;
+  ASSERT_TRUE(P.assemble(t, false, A, cache2, &outside));
+  ASSERT_EQ(outside.size(), 2u);
+  Eigen::SparseMatrix<double> S(n, n);
+  S.setFromTriplets(outside.begin(), outside.end());
+  EXPECT_LE((Eigen::MatrixXd(A) + Eigen::MatrixXd(S) - Eigen::MatrixXd(ref)).norm(), 1e-12);
+}
