@@ -13,6 +13,7 @@ void define_self_intersection(pybind11::module_& m);
 void define_obstacle_shape(pybind11::module_& m);
 void define_cloth_model(pybind11::module_& m);
 void define_drape(pybind11::module_& m);
+void define_articulated_body(pybind11::module_& m);
 void define_diagnostics(pybind11::module_& m);
 void define_lab_tensile(pybind11::module_& m);
 void define_lab_shear(pybind11::module_& m);

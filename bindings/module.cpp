@@ -16,6 +16,7 @@ PYBIND11_MODULE(_core, m) {
   define_obstacle_shape(m);
   define_cloth_model(m);
   define_drape(m);
+  define_articulated_body(m);
   define_diagnostics(m);
   define_lab_tensile(m);
   define_lab_shear(m);

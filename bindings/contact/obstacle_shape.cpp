@@ -54,5 +54,10 @@ void define_obstacle_shape(py::module_& m) {
       .def(py::init<ShapeGeometry, Pose, Eigen::Vector3d, Eigen::Vector3d>(), py::arg("shape"),
            py::arg("pose"), py::arg("linear_velocity_m_s") = Eigen::Vector3d::Zero(),
            py::arg("angular_velocity_rad_s") = Eigen::Vector3d::Zero())
-      .def("distance_m", &PosedObstacle::distance_m, py::arg("p_W"), "signed distance, m");
+      .def("distance_m", &PosedObstacle::distance_m, py::arg("p_W"), "signed distance, m")
+      .def_property_readonly("pose", &PosedObstacle::pose, "the shape frame in the world")
+      .def_property_readonly("linear_velocity_m_s", &PosedObstacle::linear_velocity_m_s,
+                             "world velocity of the shape origin, m/s")
+      .def_property_readonly("angular_velocity_rad_s", &PosedObstacle::angular_velocity_rad_s,
+                             "world angular velocity, rad/s");
 }

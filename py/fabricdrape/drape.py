@@ -106,6 +106,11 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
     return d
 
 
+def _moves(o) -> bool:
+    """A moving obstacle: a constant velocity, or a posable body with a motion."""
+    return bool(o.moving) if hasattr(o, "moving") else any(o.velocity_m_s)
+
+
 def write_mesh_pair(out: Path, stem: str, V: np.ndarray, F: np.ndarray) -> None:
     _core.write_mesh(str(out / f"{stem}.obj"), V, F)
     _core.write_mesh(str(out / f"{stem}.ply"), V, F)
@@ -123,8 +128,11 @@ class Run:
             raise InvalidInputError(f"scene {scene.name}: x0_m must be finite, shape "
                                     f"({self.model.num_nodes}, 3), got {x0.shape}")
         self.sim = _core.Scene(self.model, x0.reshape(-1))
+        self.handles = {}  # id(obstacle) -> _core.ArticulatedBody, for obstacles that add themselves
         for ob in scene.obstacles:
-            if any(ob.velocity_m_s):
+            if hasattr(ob, "add_to_scene"):  # an articulated body (mannequins.posable)
+                self.handles[id(ob)] = ob.add_to_scene(self.sim)
+            elif any(ob.velocity_m_s):
                 self.sim.add_moving_obstacle(ob.shape, ob.pose, np.asarray(ob.velocity_m_s))
             else:
                 self.sim.add_fixed_obstacle(ob.shape, ob.pose)
@@ -142,7 +150,7 @@ class Run:
         """The settling phase of a to-rest run: a new Run from the positions reached, at rest
         (zero velocities: kinetic damping), with the settle_* damping and tolerances. Its
         time, wall time and counters continue this run's. Obstacles must be fixed."""
-        if any(any(o.velocity_m_s) for o in self.scene.obstacles):
+        if any(_moves(o) for o in self.scene.obstacles):
             raise InvalidInputError("settling: to-rest with moving obstacles is not supported")
         o = self.options
         opts = EngineOptions(**{**asdict(o), "alpha_1_s": o.settle_alpha_1_s, "rtol": o.settle_rtol,
@@ -154,6 +162,18 @@ class Run:
         nxt.before = {k: mine[k] for k in self.before}
         nxt.wall_s, nxt.t0_s = self.wall_s, self.time_s
         return nxt
+
+    def obstacle_meshes(self) -> list:
+        """The obstacles' drawn meshes (V, F) now: posable bodies at their current pose, read
+        from the C++ state (Drape.obstacles()); the others as built."""
+        posed = self.drape.obstacles()
+        out = []
+        for o in self.scene.obstacles:
+            if id(o) in self.handles:
+                out += o.posed_meshes(posed, self.handles[id(o)])
+            elif o.mesh is not None:
+                out.append(o.mesh)
+        return out
 
     @property
     def time_s(self) -> float:
@@ -232,7 +252,7 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
             raise InvalidInputError(f"{name} = {value!r}: must be a finite number > 0 (s)")
     if not (isinstance(frames, int) and frames >= 0):
         raise InvalidInputError(f"frames = {frames!r}: must be an integer >= 0")
-    if to_rest and any(any(o.velocity_m_s) for o in scene.obstacles):
+    if to_rest and any(_moves(o) for o in scene.obstacles):
         raise InvalidInputError(f"scene {scene.name}: to_rest needs fixed obstacles (a moving "
                                 "obstacle keeps the cloth moving; its settling phase restarts "
                                 "from rest)")
@@ -295,7 +315,7 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
         write_mesh_pair(out, "final", r.V, r.F)
         if render:
             from .render import render_animation, render_scene
-            meshes = [o.mesh for o in scene.obstacles if o.mesh is not None]
+            meshes = r.obstacle_meshes()
             render_scene(out / "final.png", cloth=(r.V, r.F), obstacles=meshes,
                          title=f"{scene.name}: {scene.fabric.name}, t = {r.time_s:.2f} s")
             if frames:

@@ -13,6 +13,9 @@
 
 namespace fabricdrape {
 
+/// The Simbody transform of a Pose (same rotation and origin, m).
+SimTK::Transform to_simtk_transform(const Pose& X);
+
 class Scene {
  public:
   /// The cloth starts at positions x0 (3 #V, m) with velocities v0 (3 #V, m/s; zero if empty).
@@ -27,12 +30,18 @@ class Scene {
   /// motion of a Translation mobilizer). Returns its index.
   int add_moving_obstacle(const ShapeGeometry& shape, const Pose& X_WS,
                           const Eigen::Vector3d& velocity_m_s);
+  /// An obstacle carried by a mobilized body the caller added to matter() (e.g. a segment
+  /// of an articulated body, articulated_body.hpp), at pose X_BS in that body's frame.
+  /// Returns its index. Throws InvalidInput after initial_state() or for a bad shape/pose.
+  int attach_obstacle(const ShapeGeometry& shape, SimTK::MobilizedBodyIndex body, const Pose& X_BS);
 
   SimTK::MultibodySystem& system() { return *system_; }
   const SimTK::MultibodySystem& system() const { return *system_; }
   SimTK::SimbodyMatterSubsystem& matter() { return *matter_; }
   const ClothSubsystem& cloth() const { return *cloth_; }
   const ClothModel& model() const { return cloth_->model(); }
+  /// True once initial_state() was called: no obstacle may be added any more.
+  bool finalised() const { return finalised_; }
   int num_obstacles() const { return static_cast<int>(cloth_->obstacles().size()); }
 
   /// Finalises the system (no obstacle may be added afterwards) and returns the initial
