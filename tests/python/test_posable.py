@@ -95,13 +95,16 @@ def test_cloth_on_a_moving_arm(rest, tmp_path):
     pm = rest.posed(pose_deg=pose, motion=[(0.3, {"shoulder_l": (0, 0, 53)}),
                                            (0.7, {"shoulder_l": (0, 0, 63)})])
     fa = SEGMENTS.index("forearm_l")
-    Vf = rest.posed(pose_deg=pose).meshes_at(0.0)[fa][0]
-    E, W = rest.body.joints_m["elbow_l"], rest.body.joints_m["wrist_l"]
+    placed = rest.posed(pose_deg=pose).meshes_at(0.0)
+    Vf = placed[fa][0]
     x_mid = float(np.median(Vf[:, 0]))
     near = Vf[np.abs(Vf[:, 0] - x_mid) < 0.01]
     top = near[np.argmax(near[:, 1])]
+    # start 5 mm above the highest body point under the patch's footprint
+    allV = np.vstack([V for V, _ in placed])
+    under = allV[(np.abs(allV[:, 0] - top[0]) < 0.04) & (np.abs(allV[:, 2] - top[2]) < 0.04)]
     mesh = _core.make_rectangle(0.06, 0.06, 7, 7)
-    x0 = np.asarray(_core.horizontal_sheet(mesh.pattern_uv_m, top[1] + 0.005)) + [top[0], 0, top[2]]
+    x0 = np.asarray(_core.horizontal_sheet(mesh.pattern_uv_m, under[:, 1].max() + 0.005)) + [top[0], 0, top[2]]
     scene = DrapeScene("arm", fabrics.get("cotton-rayon"), mesh, x0, [pm])
     res = run(scene, time_s=0.8, out_dir=tmp_path, progress=False, render=True)
     m = res.metrics
@@ -109,12 +112,13 @@ def test_cloth_on_a_moving_arm(rest, tmp_path):
           f"max penetration {m['max_penetration_m']:.3g} m")
     assert m["status"] == "ok" and m["max_penetration_m"] == 0.0
     # The arm turned 10 deg about the shoulder: the patch's point rose by about
-    # |x_mid - x_shoulder| sin(10 deg) ~ 5 cm; it must have risen at least 3 cm and still sit
-    # on the forearm (its lowest node within 2 cm of the raised forearm's top).
+    # |x_mid - x_shoulder| sin(10 deg): its mean height must have risen by at least 60 % of
+    # that, and it must still sit on the raised forearm.
     S = rest.body.joints_m["shoulder_l"]
     rise = (x_mid - S[0]) * math.sin(math.radians(10))
     assert res.V[:, 1].mean() - x0[:, 1].mean() > 0.6 * rise
     Vf_end = pm.meshes_at(0.8)[fa][0]
     near_end = Vf_end[np.abs(Vf_end[:, 0] - np.median(res.V[:, 0])) < 0.01]
-    assert abs(res.V[:, 1].min() - near_end[:, 1].max()) < 0.02
+    # (the patch's flaps hang down the arm's sides; its highest node rests on the top)
+    assert -1e-3 < res.V[:, 1].max() - near_end[:, 1].max() < 0.01
     assert (tmp_path / "final.png").is_file() and (tmp_path / "metrics.json").is_file()
