@@ -22,6 +22,7 @@ import resource
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
@@ -72,6 +73,7 @@ class DrapeResult:
     F: np.ndarray
     metrics: dict
     out_dir: Path | None
+    final: "Run | None" = None   #: the run at its end (model, drape, state), for post-processing
 
 
 def _model(scene: DrapeScene, opt: EngineOptions) -> "_core.ClothModel":
@@ -224,9 +226,14 @@ class Run:
 def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s: float = 20.0,
         frames: int = 0, out_dir: str | Path | None = None,
         options: EngineOptions | None = None, progress: bool = True,
-        render: bool = True) -> DrapeResult:
+        render: bool = True,
+        finish: Callable[["Run", Path | None], dict] | None = None) -> DrapeResult:
     """Drapes ``scene`` for ``time_s`` (or, with ``to_rest``, until at rest after at least
-    ``time_s``, at most ``rest_limit_s``) and writes the outputs into ``out_dir``."""
+    ``time_s``, at most ``rest_limit_s``) and writes the outputs into ``out_dir``.
+
+    ``finish(run, out_dir)``, if given, is called on the final state after the meshes are
+    written (a scene's own outputs, e.g. shawl.py's pressure.ply); the dict it returns is
+    merged into the metrics (and so into metrics.json)."""
     for name, value in (("time_s", time_s), ("rest_limit_s", rest_limit_s)):
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise InvalidInputError(f"{name} = {value!r}: must be a finite number > 0 (s)")
@@ -242,7 +249,7 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
     if out:
         out.mkdir(parents=True, exist_ok=True)
         for stale in ("final.obj", "final.ply", "final.png", "anim.gif", "last_good.obj",
-                      "last_good.ply", "metrics.json"):
+                      "last_good.ply", "metrics.json", "pressure.ply"):
             (out / stale).unlink(missing_ok=True)
         config = {"scene": scene.name, "fabric": scene.fabric.summary(),
                   "cloth": {"nodes": int(r.model.num_nodes), "triangles": int(len(r.F))},
@@ -293,6 +300,9 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
     metrics = r.metrics()
     if out:
         write_mesh_pair(out, "final", r.V, r.F)
+    if finish is not None:
+        metrics |= finish(r, out)
+    if out:
         if render:
             from .render import render_animation, render_scene
             meshes = [o.mesh for o in scene.obstacles if o.mesh is not None]
@@ -301,4 +311,4 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
             if frames:
                 render_animation(out / "anim.gif", frame_V, r.F, obstacles=meshes)
         (out / "metrics.json").write_text(json.dumps(metrics, indent=2))
-    return DrapeResult(r.V, r.F, metrics, out)
+    return DrapeResult(r.V, r.F, metrics, out, r)

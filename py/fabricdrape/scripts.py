@@ -1,4 +1,5 @@
-"""Shared command-line plumbing of the example scripts (py/sphere.py, py/tablecloth.py).
+"""Shared command-line plumbing of the example scripts (py/sphere.py, py/tablecloth.py,
+py/shawl.py).
 
 The scripts only parse arguments and call the package; this module holds the options every
 scene has (fabric, engine, outputs) and turns errors into one-line messages with a non-zero
@@ -9,9 +10,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
-from typing import Callable
+from typing import Callable, NamedTuple
 
 from . import fabrics
 from .drape import EngineOptions
@@ -51,6 +53,65 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
                         "fabric's, else 1 mm, i.e. a 0.5 mm offset)")
     p.add_argument("--no-render", action="store_true", help="skip final.png / anim.gif")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+#: ``--mannequin NAME``: "38", "size-38" or "body-38" (a generated body), "dress-form-38".
+_MANNEQUIN_NAME = re.compile(r"^(?:(size|body|dress-form)-)?(\d+)$")
+
+
+class MannequinChoice(NamedTuple):
+    """What a ``--mannequin`` value names: a library mannequin or a mesh file."""
+    size: int | None     #: EN 13402 size of a library mannequin, else None
+    kind: str | None     #: "body" or "dress-form" for a library mannequin, else None
+    path: Path | None    #: a mesh file for ``fabricdrape.load_body``, else None
+
+
+def add_mannequin_argument(p: argparse.ArgumentParser, *, default: str = "38") -> None:
+    """``--mannequin NAME|PATH`` for every script that uses a body."""
+    from .mannequins import SIZE_CHART
+    sizes = ", ".join(str(s) for s in sorted(SIZE_CHART))
+    p.add_argument("--mannequin", default=default, metavar="NAME|PATH",
+                   help=f"body to drape on: a library mannequin, NAME = SIZE, size-SIZE or "
+                        f"body-SIZE (generated body), dress-form-SIZE (SIZE in {sizes}; "
+                        f"fabricdrape.mannequins.get), or a mesh file read by "
+                        f"fabricdrape.load_body (units and up axis detected)")
+
+
+def parse_mannequin(value: str) -> MannequinChoice:
+    """Resolves a ``--mannequin`` value without loading anything.
+
+    A value of the form ``[size-|body-|dress-form-]N`` names the library (N must be a size of
+    ``mannequins.SIZE_CHART``); anything else must be an existing file. Raises
+    InvalidInputError naming the value and the rule otherwise.
+    """
+    from .mannequins import SIZE_CHART
+    sizes = ", ".join(str(s) for s in sorted(SIZE_CHART))
+    text = str(value).strip()
+    m = _MANNEQUIN_NAME.match(text.lower())
+    if m:
+        size = int(m.group(2))
+        kind = "dress-form" if m.group(1) == "dress-form" else "body"
+        if size not in SIZE_CHART:
+            raise InvalidInputError(f"--mannequin = {value!r}: size {size} is not in the "
+                                    f"library (rule: one of {sizes})")
+        return MannequinChoice(size, kind, None)
+    path = Path(text).expanduser()
+    if text and path.is_file():
+        return MannequinChoice(None, None, path)
+    raise InvalidInputError(
+        f"--mannequin = {value!r}: neither a library mannequin nor an existing file (rule: "
+        f"SIZE, size-SIZE, body-SIZE or dress-form-SIZE with SIZE in {sizes}, or the path of "
+        f"a mesh file)")
+
+
+def mannequin_from(value: str):
+    """The ``fabricdrape.body.Body`` a ``--mannequin`` value names (parse_mannequin)."""
+    choice = parse_mannequin(value)
+    if choice.path is not None:
+        from .body_io import load_body
+        return load_body(choice.path)
+    from .mannequins import get
+    return get(choice.size, choice.kind)
 
 
 def fabric_from(args: argparse.Namespace):
