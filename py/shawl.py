@@ -148,10 +148,26 @@ def main(argv=None) -> int:
             pm = contact_pressure(body_ob.shape.tree, x.reshape(-1, 3), fc.reshape(-1, 3))
             if out:
                 write_pressure_ply(out / "pressure.ply", V, mannequin.faces, pm)
-            g = float(np.linalg.norm(_core.ClothModelOptions().gravity_m_s2))
+            m = np.asarray(r.model.masses_kg)
+            g_vec = np.asarray(_core.ClothModelOptions().gravity_m_s2, float)
+            g = float(np.linalg.norm(g_vec))
+            v = np.asarray(r.drape.v).reshape(-1, 3)
+            # Force balance: internal forces sum to zero (translation invariance), so the net
+            # force is sum F_i = sum c_i + M g_vec - alpha_1 sum m_i v_i. At rest every node
+            # has |F_i| <= r (m_i g + |c_i|) (r = max_relative_force), which bounds the
+            # residual |sum c_i + M g_vec| by r sum (m_i g + |c_i|) + alpha_1 |sum m_i v_i|.
+            residual = float(np.linalg.norm(pm.contact_force_N + m.sum() * g_vec))
+            rel = float(r.drape.max_relative_force())
+            bound = (rel * (m.sum() * g + pm.contact_force_abs_sum_N)
+                     + r.options.alpha_1_s * float(np.linalg.norm(m @ v)))
             return {"pressure": pm.summary(),
-                    "cloth_mass_kg": float(np.sum(r.model.masses_kg)),
-                    "cloth_weight_N": float(np.sum(r.model.masses_kg)) * g}
+                    "cloth_mass_kg": float(m.sum()), "cloth_weight_N": float(m.sum()) * g,
+                    "force_balance": {"residual_N": residual, "bound_at_rest_N": bound,
+                                      "vertical_contact_over_weight":
+                                          float(-pm.contact_force_N @ g_vec / g) / (m.sum() * g),
+                                      "vertical_pressure_over_weight":
+                                          float(-pm.normal_force_vector_N @ g_vec / g)
+                                          / (m.sum() * g)}}
 
         return run(scene, time_s=args.time, to_rest=args.to_rest, rest_limit_s=args.rest_limit,
                    frames=args.frames, out_dir=out_dir(args, "shawl"),

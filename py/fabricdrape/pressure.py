@@ -8,7 +8,10 @@ Definition (what ``contact_pressure`` computes, in this order):
    gradient, the direction the barrier pushes; for a closed body the outward normal, and it
    also holds for an open scan used as a shell; the face normal if the node lies on the
    surface). The normal force is
-   ``f_n,i = f_i . n_i`` (N): the friction is tangential and is left out.
+   ``f_n,i = max(f_i . n_i, 0)`` (N): the friction is tangential and is left out, and a
+   negative normal component (contact damping pulling on a node that moves away while the
+   cloth lands or bounces; it vanishes at rest) is dropped, since a body cannot pull on the
+   cloth; the dropped sum is reported (``dropped_tensile_force_N``).
 2. ``f_n,i`` is shared among the three vertices of the closest body triangle by the
    barycentric weights of the closest point (``TriangleMeshTree.closest_points``), so the
    sum of the shares is ``f_n,i``.
@@ -18,9 +21,8 @@ Definition (what ``contact_pressure`` computes, in this order):
 So the integral of the pressure over the body, with the same lumped quadrature (equal to the
 exact integral of the piecewise-linear interpolant of p_v, since a linear function's
 integral over a triangle is its area times the mean of its corner values), is exactly the
-total normal force: ``sum_v p_v A_v = sum_i f_n,i``. ``p_v`` can be slightly negative where
-contact damping pulls on a node moving away (never at rest); it is 0 on vertices that no
-loaded node is closest to. The pressure is a nodal quantity: its resolution is the cloth's
+total normal force: ``sum_v p_v A_v = sum_i f_n,i``. ``p_v >= 0``, and it is 0 on vertices
+that no pressing node is closest to. The pressure is a nodal quantity: its resolution is the cloth's
 node spacing, so a single vertex under a node carries that node's whole force over the
 vertex's area (finer body than cloth -> spiky map; compare totals, not peaks).
 
@@ -44,9 +46,11 @@ class PressureMap:
     """Contact pressure of a cloth on a body mesh (module docstring for the definition)."""
     pressure_Pa: np.ndarray           #: (#Vb,) per body vertex, Pa
     vertex_area_m2: np.ndarray        #: (#Vb,) 1/3 of the adjacent triangle areas, m^2
-    node_normal_force_N: np.ndarray   #: (#N,) f_i . n_i per cloth node, N
+    node_normal_force_N: np.ndarray   #: (#N,) max(f_i . n_i, 0) per cloth node, N
     node_normal_m: np.ndarray         #: (#N, 3) body outward normal at each node's closest point
     contact_force_N: np.ndarray       #: (3,) sum of the full contact forces f_i, N
+    contact_force_abs_sum_N: float = 0.0  #: sum_i |f_i|, N (scale of the force balance)
+    dropped_tensile_force_N: float = 0.0  #: sum of the negative f_i . n_i left out, N (<= 0)
 
     @property
     def total_normal_force_N(self) -> float:
@@ -75,6 +79,8 @@ class PressureMap:
                 "integral_pressure_N": self.integral_pressure_N,
                 "normal_force_vector_N": self.normal_force_vector_N.tolist(),
                 "contact_force_N": self.contact_force_N.tolist(),
+                "contact_force_abs_sum_N": self.contact_force_abs_sum_N,
+                "dropped_tensile_force_N": self.dropped_tensile_force_N,
                 "max_pressure_Pa": float(p.max()) if len(p) else 0.0,
                 "contact_area_m2": self.contact_area_m2,
                 "loaded_vertices": int(np.count_nonzero(p > 0)),
@@ -108,6 +114,7 @@ def contact_pressure(tree, x_m: np.ndarray, contact_force_N: np.ndarray) -> Pres
     fn = np.zeros(len(x))
     normals = np.zeros_like(x)
     pressure = np.zeros(len(V))
+    dropped = 0.0
     loaded = np.flatnonzero(np.linalg.norm(f, axis=1) > 0)
     if len(loaded):
         P = np.ascontiguousarray(x[loaded])
@@ -119,14 +126,17 @@ def contact_pressure(tree, x_m: np.ndarray, contact_force_N: np.ndarray) -> Pres
         face_n /= np.maximum(np.linalg.norm(face_n, axis=1), 1e-300)[:, None]
         n = np.where(dist[:, None] > 0, d / np.maximum(dist, 1e-300)[:, None], face_n)
         normals[loaded] = n
-        fn[loaded] = np.einsum("ij,ij->i", f[loaded], n)
+        raw = np.einsum("ij,ij->i", f[loaded], n)
+        dropped = float(raw[raw < 0].sum())
+        fn[loaded] = np.maximum(raw, 0.0)
         w = np.asarray(cp.barycentric, float)
         share = np.zeros(len(V))
         for k in range(3):
             np.add.at(share, tri[:, k], w[:, k] * fn[loaded])
         # A vertex with no area belongs to no triangle and so receives no share.
         np.divide(share, area, out=pressure, where=area > 0)
-    return PressureMap(pressure, area, fn, normals, f.sum(axis=0))
+    return PressureMap(pressure, area, fn, normals, f.sum(axis=0),
+                       float(np.linalg.norm(f, axis=1).sum()), dropped)
 
 
 def write_pressure_ply(path: str | Path, V: np.ndarray, F: np.ndarray, pm: PressureMap) -> None:
