@@ -99,8 +99,12 @@ def main(argv=None) -> int:
     p.add_argument("--no-rest", dest="to_rest", action="store_false",
                    help="stop at --time instead of draping to rest (default: to rest)")
     p.add_argument("--size", type=float, default=1.2, help="side of the square, m (default 1.2)")
-    p.add_argument("--nodes", type=int, default=31,
-                   help="nodes per side (default 31: 4 cm spacing)")
+    # 21: measured (2 cores, under a build load of ~10) 66 s CPU per simulated second of the
+    # fall; 31 had not reached 2 s simulated after 196 s CPU; 12 (11 cm) lets the shoulders
+    # pass between the nodes.
+    p.add_argument("--nodes", type=int, default=21,
+                   help="nodes per side (default 21: 6 cm spacing; the contact is node-vs-body, "
+                        "so keep the spacing well under the shoulder width, ~10 cm)")
     p.add_argument("--drop", type=float, default=0.02,
                    help="start height of the sheet above the shoulder top, m (default 0.02)")
     p.add_argument("--hole-radius", type=float, default=None,

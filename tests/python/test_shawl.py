@@ -4,7 +4,7 @@
 Fast tests: a coarse shawl over a short time (outputs, no penetration, pressure.ply and its
 integral), the pressure of a sheet at rest on a flat-topped body against its weight (an
 independent reference: a resting sheet on a horizontal surface presses with rho g), and the
---mannequin errors. Nightly: the default shawl (silk, 31 x 31, size 38 body) to rest.
+--mannequin errors. Nightly: the default shawl (silk, 21 x 21, size 38 body) to rest.
 """
 
 import json
@@ -222,8 +222,9 @@ def test_shawl_bad_mannequin_is_one_clear_line(tmp_path):
 
 @pytest.mark.nightly
 def test_default_shawl_to_rest(tmp_path):
-    """The default shawl (silk, 31 x 31, size 38 body) to rest. Measured: see the report in
-    the commit adding this test (wall time depends on the machine's load)."""
+    """The default shawl (silk, 21 x 21, size 38 body) to rest. Not yet run to completion:
+    the fall alone cost 66 s CPU per simulated second on the shared 2-core machine, so this
+    takes tens of minutes (hence nightly); the timeout is 1 h."""
     out = tmp_path / "d"
     r = shawl("--out", str(out), "--quiet", "--no-render", timeout=3600)
     assert r.returncode == 0, r.stderr
