@@ -99,9 +99,9 @@ def main(argv=None) -> int:
     p.add_argument("--no-rest", dest="to_rest", action="store_false",
                    help="stop at --time instead of draping to rest (default: to rest)")
     p.add_argument("--size", type=float, default=1.2, help="side of the square, m (default 1.2)")
-    # 21: measured (2 cores, under a build load of ~10) 66 s CPU per simulated second of the
-    # fall; 31 had not reached 2 s simulated after 196 s CPU; 12 (11 cm) lets the shoulders
-    # pass between the nodes.
+    # 21: to rest in 157 s wall / 118 s CPU (4.18 s simulated, 2 cores under a load of ~5);
+    # 31 had not reached 2 s simulated after 196 s CPU; 12 (11 cm) lets the shoulders pass
+    # between the nodes.
     p.add_argument("--nodes", type=int, default=21,
                    help="nodes per side (default 21: 6 cm spacing; the contact is node-vs-body, "
                         "so keep the spacing well under the shoulder width, ~10 cm)")
