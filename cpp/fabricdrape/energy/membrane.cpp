@@ -349,6 +349,46 @@ void MembraneEnergy::add_strain_rate_damping_jacobian_x(
   }
 }
 
+void MembraneEnergy::element_newton_jacobians(const double* x, const double* v, int f,
+                                              double beta_s, bool project_psd,
+                                              ElementHessian& H, ElementHessian& Dv,
+                                              ElementHessian& Dx) const {
+  // The same formulas as element_hessian_unchecked, add_strain_rate_damping_jacobian and
+  // add_strain_rate_damping_jacobian_x (derivations above), sharing k, G and B.
+  const int n3[3] = {tris_(f, 0), tris_(f, 1), tris_(f, 2)};
+  const Kinematics k = kinematics(x, n3[0], n3[1], n3[2], dm_inv_[f]);
+  const Eigen::Matrix3d& C = C_[panel_[f]];
+  const Mat32 G = shape_gradients(dm_inv_[f]);
+  const Mat39 B = strain_jacobian(k, G);
+  const double A0 = area_(f);
+  const Eigen::Matrix<double, 3, 9> CB = C * B;  // C B, shared by H and Dv
+  // Elastic Hessian.
+  const Eigen::Vector3d s = C * k.e;
+  H.noalias() = A0 * (B.transpose() * CB);
+  const Eigen::Matrix3d Kg = A0 * G * stress_tensor(s) * G.transpose();
+  for (int n = 0; n < 3; ++n)
+    for (int m = 0; m < 3; ++m) H.block<3, 3>(3 * n, 3 * m).diagonal().array() += Kg(n, m);
+  if (project_psd && !(s(0) >= 0.0 && s(1) >= 0.0 && s(0) * s(1) >= s(2) * s(2)))
+    project_to_psd(H);
+  // Strain-rate damping: dF_d/dv, then dF_d/dx.
+  const double scale = -beta_s * A0;
+  Dv.noalias() = scale * (B.transpose() * CB);
+  Kinematics kd;  // velocity gradient in place of the deformation gradient
+  kd.F.noalias() = Mat32::Zero();
+  Eigen::Matrix<double, 9, 1> ve;
+  for (int n = 0; n < 3; ++n) {
+    const Eigen::Map<const Eigen::Vector3d> vn(v + 3 * n3[n]);
+    kd.F += vn * G.row(n);
+    ve.segment<3>(3 * n) = vn;
+  }
+  const Mat39 Bdot = strain_jacobian(kd, G);
+  const Eigen::Vector3d sigma = CB * ve;
+  Dx.noalias() = scale * (CB.transpose() * Bdot);
+  const Eigen::Matrix3d Kd = scale * G * stress_tensor(sigma) * G.transpose();
+  for (int n = 0; n < 3; ++n)
+    for (int m = 0; m < 3; ++m) Dx.block<3, 3>(3 * n, 3 * m).diagonal().array() += Kd(n, m);
+}
+
 MembraneStrains MembraneEnergy::strains(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_positions(x);
   const int nf = num_triangles();

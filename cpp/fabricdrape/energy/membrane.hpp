@@ -16,6 +16,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 #include <vector>
 
@@ -90,6 +91,19 @@ class MembraneEnergy : public EnergyTerm {
                                           const Eigen::Ref<const Eigen::VectorXd>& v,
                                           double beta_s, Triplets& dFdx) const;
 
+  /// The three Jacobians of triangle `f` the Newton matrix needs, computed together: they
+  /// share the kinematics (F, B = de/dx, G), which the separate calls above recompute three
+  /// times. `H`: the elastic Hessian as element_hessian(x, f, project_psd) (N/m); `Dv`: the
+  /// strain-rate damping's velocity Jacobian -beta A0 B^T C_G B (N s/m); `Dx`: its position
+  /// Jacobian at velocities v (N/m), each 9 x 9 in the dof order of ElementHessian. Values
+  /// equal those of add_hessian / add_strain_rate_damping_jacobian(_x) (tested). No checks
+  /// (hot loop): x and v must be 3 #V and finite, 0 <= f < num_triangles().
+  void element_newton_jacobians(const double* x, const double* v, int f, double beta_s,
+                                bool project_psd, ElementHessian& H, ElementHessian& Dv,
+                                ElementHessian& Dx) const;
+
+  /// Node indices of triangle f's corners (the dof order of ElementHessian).
+  std::array<int, 3> triangle(int f) const { return {tris_(f, 0), tris_(f, 1), tris_(f, 2)}; }
   int num_nodes() const { return num_nodes_; }
   int num_triangles() const { return static_cast<int>(tris_.rows()); }
   /// Inverse rest edge matrix of triangle f, Dm^-1 with Dm = [X_b - X_a, X_c - X_a] in the

@@ -48,6 +48,13 @@ bool BlockPattern::assemble(const Triplets& triplets, bool symmetrize,
 
 bool BlockPattern::assemble(const Triplets& triplets, bool symmetrize,
                             Eigen::SparseMatrix<double>& out, Cache& cache) const {
+  set_zero(out);
+  if (!add(triplets, out, cache)) return false;
+  if (symmetrize) this->symmetrize(out);
+  return true;
+}
+
+void BlockPattern::set_zero(Eigen::SparseMatrix<double>& out) const {
   const Eigen::Index n = size();
   const bool same = out.rows() == n && out.cols() == n && out.isCompressed() &&
                     out.nonZeros() == static_cast<Eigen::Index>(inner_.size()) &&
@@ -58,8 +65,13 @@ bool BlockPattern::assemble(const Triplets& triplets, bool symmetrize,
     std::copy(outer_.begin(), outer_.end(), out.outerIndexPtr());
     std::copy(inner_.begin(), inner_.end(), out.innerIndexPtr());
   }
+  std::fill(out.valuePtr(), out.valuePtr() + inner_.size(), 0.0);
+}
+
+bool BlockPattern::add(const Triplets& triplets, Eigen::SparseMatrix<double>& out,
+                       Cache& cache) const {
+  const Eigen::Index n = size();
   double* v = out.valuePtr();
-  std::fill(v, v + inner_.size(), 0.0);
   const size_t count = triplets.size();
   if (cache.pos.size() < count) {
     cache.row.resize(count, -1);
@@ -78,13 +90,23 @@ bool BlockPattern::assemble(const Triplets& triplets, bool symmetrize,
     }
     v[cache.pos[i]] += t.value();
   }
-  if (symmetrize)
-    for (size_t k = 0; k < inner_.size(); ++k)
-      if (static_cast<Eigen::Index>(k) < transpose_[k]) {  // each pair once
-        const double s = 0.5 * (v[k] + v[transpose_[k]]);
-        v[k] = v[transpose_[k]] = s;
-      }
   return true;
+}
+
+void BlockPattern::symmetrize(Eigen::SparseMatrix<double>& out) const {
+  double* v = out.valuePtr();
+  for (size_t k = 0; k < inner_.size(); ++k)
+    if (static_cast<Eigen::Index>(k) < transpose_[k]) {  // each pair once
+      const double s = 0.5 * (v[k] + v[transpose_[k]]);
+      v[k] = v[transpose_[k]] = s;
+    }
+}
+
+Eigen::Index BlockPattern::block_position(int i, int j) const {
+  if (i < 0 || j < 0 || i >= static_cast<int>(neighbors_.size()) ||
+      j >= static_cast<int>(neighbors_.size()))
+    return -1;
+  return position(3 * i, 3 * j);
 }
 
 }  // namespace fabricdrape

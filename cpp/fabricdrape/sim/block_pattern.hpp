@@ -43,6 +43,21 @@ class BlockPattern {
   bool assemble(const Triplets& triplets, bool symmetrize, Eigen::SparseMatrix<double>& out,
                 Cache& cache) const;
 
+  /// The pieces of assemble(), for callers that also write blocks directly:
+  /// set_zero() gives `out` this pattern with all values 0 (allocating only the first time),
+  /// add() scatters triplets into it (false if one lies outside the pattern; `out` must come
+  /// from set_zero()), symmetrize() replaces it by (S + S^T) / 2.
+  void set_zero(Eigen::SparseMatrix<double>& out) const;
+  bool add(const Triplets& triplets, Eigen::SparseMatrix<double>& out, Cache& cache) const;
+  void symmetrize(Eigen::SparseMatrix<double>& out) const;
+
+  /// Position in the value array of entry (3 i, 3 j) of the block of nodes (i, j), or -1 if
+  /// the block is not in the pattern. Entry (3 i + r, 3 j + c) is at
+  /// block_position(i, j) + r + c * column_stride(j).
+  Eigen::Index block_position(int i, int j) const;
+  /// Distance in the value array between columns 3 j + c and 3 j + c + 1 of node j's blocks.
+  Eigen::Index column_stride(int j) const { return 3 * static_cast<Eigen::Index>(neighbors_[j].size()); }
+
  private:
   // Position in the value array of entry (r, c), or -1 outside the pattern.
   Eigen::Index position(int r, int c) const;

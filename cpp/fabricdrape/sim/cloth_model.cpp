@@ -134,13 +134,14 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& v,
                            const std::vector<PosedObstacle>& obstacles, Triplets& K,
                            Triplets& C, JacobianKind kind) const {
-  const bool newton = kind == JacobianKind::newton;
+  const bool newton = kind != JacobianKind::exact;
+  const bool membrane_terms = kind != JacobianKind::newton_without_membrane;
   const bool psd = newton || options_.project_psd;
   // Hessians of the conservative terms; K = -H.
   Triplets H;
   H.reserve(static_cast<size_t>(mesh_.num_triangles()) * (newton ? 81 + 108 : 81 + 324) +
             9 * masses_.size());
-  membrane_->add_hessian(x, H, psd);
+  if (membrane_terms) membrane_->add_hessian(x, H, psd);
   if (newton)
     bending_->add_hessian_node_blocks(x, H);
   else
@@ -161,7 +162,7 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
         K.emplace_back(3 * i + r, 3 * i + c, 0.0);
         C.emplace_back(3 * i + r, 3 * i + c, r == c ? -options_.damping.alpha_1_s * masses_(i) : 0.0);
       }
-  if (options_.damping.membrane_beta_s > 0) {
+  if (options_.damping.membrane_beta_s > 0 && membrane_terms) {
     membrane_->add_strain_rate_damping_jacobian(x, options_.damping.membrane_beta_s, C);
     membrane_->add_strain_rate_damping_jacobian_x(x, v, options_.damping.membrane_beta_s, K);
   }

@@ -88,6 +88,9 @@ enum class JacobianKind {
   /// derivative stays: leaving it out doubled the steps of a falling 50 x 50 cloth (measured:
   /// 46 -> 124 steps over 0.1 s), because at the membrane's fast strain rates it is not small.
   newton,
+  /// newton without the membrane's three terms (elastic Hessian, strain-rate damping's dF/dv
+  /// and dF/dx): the caller adds them straight into its block pattern (MembraneAssembly).
+  newton_without_membrane,
 };
 
 /// Forces and Jacobians at one state, for statistics.

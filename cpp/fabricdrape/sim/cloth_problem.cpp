@@ -6,7 +6,8 @@
 namespace fabricdrape {
 
 ClothProblem::ClothProblem(const Scene& scene, SimTK::State state)
-    : scene_(scene), work_(state), accepted_(std::move(state)), pattern_(scene.model().mesh()) {
+    : scene_(scene), work_(state), accepted_(std::move(state)), pattern_(scene.model().mesh()),
+      membrane_assembly_(scene.model().membrane(), pattern_) {
   last_accepted_t_ = accepted_.getTime();
   const Eigen::VectorXd& m = scene_.model().masses_kg();
   masses3_.resize(3 * m.size());
@@ -54,7 +55,10 @@ ForceStatus ClothProblem::force_jacobians(double t, const Eigen::Ref<const Eigen
     return ForceStatus::inadmissible;
   }
   // The integrators only need a Newton matrix (JacobianKind::newton: SPD and sparse).
-  scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton);
+  // The membrane's terms go straight into the block pattern (MembraneAssembly): measured on
+  // Example 1's 50 x 50 cloth, one Newton Jacobian took 37-40 ms through triplets and
+  // 24 ms this way (membrane 12 ms of it, bending's node blocks 9-10 ms).
+  scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton_without_membrane);
   jacobian_contact_stiffness_ = contact_stiffness(work_);
   // Friction and the damping's position dependence make K and C slightly non-symmetric.
   // The Newton matrix only has to approximate the true one (the residual is exact), and the
@@ -62,8 +66,16 @@ ForceStatus ClothProblem::force_jacobians(double t, const Eigen::Ref<const Eigen
   // cheaper than sparse LU, so the Jacobians are symmetrised. Both go straight into the
   // mesh's fixed block pattern (block_pattern.hpp); a triplet outside it (not expected from
   // JacobianKind::newton) falls back to the general assembly.
-  if (pattern_.assemble(K_, true, K, K_cache_) && pattern_.assemble(C_, true, C, C_cache_))
+  pattern_.set_zero(K);
+  pattern_.set_zero(C);
+  if (pattern_.add(K_, K, K_cache_) && pattern_.add(C_, C, C_cache_)) {
+    const ClothModel& model = scene_.model();
+    membrane_assembly_.add(x, v, model.options().damping.membrane_beta_s, true, K, C);
+    pattern_.symmetrize(K);
+    pattern_.symmetrize(C);
     return ForceStatus::ok;
+  }
+  scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton);
   const Eigen::Index n = num_dofs();
   K.resize(n, n);
   C.resize(n, n);

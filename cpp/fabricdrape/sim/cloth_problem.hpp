@@ -7,6 +7,7 @@
 
 #include "fabricdrape/integrate/second_order_problem.hpp"
 #include "fabricdrape/sim/block_pattern.hpp"
+#include "fabricdrape/sim/membrane_assembly.hpp"
 #include "fabricdrape/sim/scene.hpp"
 
 namespace fabricdrape {
@@ -59,6 +60,7 @@ class ClothProblem : public SecondOrderProblem {
   SimTK::State accepted_;
   BlockPattern pattern_;  // the fixed pattern K and C are assembled into
   BlockPattern::Cache K_cache_, C_cache_;
+  MembraneAssembly membrane_assembly_;  // the membrane's terms, straight into pattern_
   Eigen::VectorXd masses3_;
   // Normal contact stiffness -dN/dgap (N/m) per (node, obstacle) pair, 0 outside the support.
   std::vector<double> contact_stiffness(const SimTK::State& s) const;

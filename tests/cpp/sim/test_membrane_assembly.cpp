@@ -1,0 +1,105 @@
+// MembraneAssembly (and the fused MembraneEnergy::element_newton_jacobians it uses) against
+// the triplet route it replaces: add_hessian (PSD-projected), add_strain_rate_damping_
+// jacobian and its _x variant, summed by Eigen's setFromTriplets into K = -H + Dx, C = Dv.
+// Relative tolerance 1e-12 of the largest entry (the same arithmetic, reordered).
+#include "fabricdrape/sim/membrane_assembly.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "fabricdrape/fabric/fabric.hpp"
+#include "support/seed_fabrics.hpp"
+
+using namespace fabricdrape;
+
+namespace {
+
+struct Case {
+  Eigen::VectorXd x, v;
+};
+
+// A sheet under random stretch, compression (so that the PSD projection acts) and
+// out-of-plane noise; random velocities.
+Case random_case(const ClothMesh& mesh, unsigned seed, double noise_m) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::MatrixX3d X = horizontal_sheet(mesh.pattern_uv_m(), 0.3);
+  Case c;
+  c.x.resize(3 * X.rows());
+  c.v.resize(3 * X.rows());
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    // 5 % stretch along x, 10 % compression along z, plus noise.
+    c.x.segment<3>(3 * i) << 1.05 * X(i, 0) + noise_m * u(rng), X(i, 1) + noise_m * u(rng),
+        0.9 * X(i, 2) + noise_m * u(rng);
+    c.v.segment<3>(3 * i) << u(rng), u(rng), u(rng);
+  }
+  return c;
+}
+
+double max_abs(const Eigen::MatrixXd& A) { return A.cwiseAbs().maxCoeff(); }
+
+// `nonzero`: the reference must have a non-zero entry (false for a collapsed sheet, where
+// H projects to 0; the values must then still be finite and equal).
+void expect_equal_to_triplet_route(const ClothMesh& mesh, const Case& c, double beta_s,
+                                   bool nonzero = true) {
+  const MembraneEnergy W(mesh, {Fabric(test::seed_table1()).C_membrane()});
+  const BlockPattern P(mesh);
+  const MembraneAssembly A(W, P);
+  Eigen::SparseMatrix<double> K, C;
+  P.set_zero(K);
+  P.set_zero(C);
+  A.add(c.x, c.v, beta_s, true, K, C);
+
+  Triplets H, Dv, Dx;
+  W.add_hessian(c.x, H, true);
+  if (beta_s > 0) {
+    W.add_strain_rate_damping_jacobian(c.x, beta_s, Dv);
+    W.add_strain_rate_damping_jacobian_x(c.x, c.v, beta_s, Dx);
+  }
+  Triplets Kt = Dx;
+  for (const auto& t : H) Kt.emplace_back(t.row(), t.col(), -t.value());
+  Eigen::SparseMatrix<double> Kr(P.size(), P.size()), Cr(P.size(), P.size());
+  Kr.setFromTriplets(Kt.begin(), Kt.end());
+  Cr.setFromTriplets(Dv.begin(), Dv.end());
+  const Eigen::MatrixXd Kd(K), Krd(Kr), Cd(C), Crd(Cr);
+  ASSERT_TRUE(Kd.allFinite() && Cd.allFinite());
+  if (nonzero) ASSERT_GT(max_abs(Krd), 0.0);
+  EXPECT_LE(max_abs(Kd - Krd), 1e-12 * max_abs(Krd));
+  if (beta_s > 0) {
+    if (nonzero) ASSERT_GT(max_abs(Crd), 0.0);
+    EXPECT_LE(max_abs(Cd - Crd), 1e-12 * max_abs(Crd));
+  } else {
+    EXPECT_EQ(max_abs(Cd), 0.0);
+  }
+}
+
+}  // namespace
+
+TEST(MembraneAssembly, EqualsTheTripletRouteOnAStretchedAndCompressedSheet) {
+  const ClothMesh mesh = make_rectangle(0.2, 0.1, 7, 5, 0.3);
+  expect_equal_to_triplet_route(mesh, random_case(mesh, 1, 2e-3), 1e-4);
+}
+
+TEST(MembraneAssembly, EqualsTheTripletRouteWithoutDamping) {
+  const ClothMesh mesh = make_rectangle(0.2, 0.1, 7, 5);
+  expect_equal_to_triplet_route(mesh, random_case(mesh, 2, 2e-3), 0.0);
+}
+
+TEST(MembraneAssembly, EqualsTheTripletRouteOnFlatAndCollapsedTriangles) {
+  const ClothMesh mesh = make_rectangle(0.2, 0.1, 4, 3);
+  // Flat at rest, zero velocity: only the material stiffness is non-zero.
+  Case flat = random_case(mesh, 3, 0.0);
+  flat.x = [&] {
+    const Eigen::MatrixX3d X = horizontal_sheet(mesh.pattern_uv_m(), 0.3);
+    Eigen::VectorXd x(3 * X.rows());
+    for (Eigen::Index i = 0; i < X.rows(); ++i) x.segment<3>(3 * i) = X.row(i).transpose();
+    return x;
+  }();
+  expect_equal_to_triplet_route(mesh, flat, 1e-4);
+  // Every node at one point (coincident corners: F = 0, all compressive, PSD projection).
+  Case collapsed = random_case(mesh, 4, 0.0);
+  for (int i = 0; i < mesh.num_nodes(); ++i) collapsed.x.segment<3>(3 * i) << 0.01, 0.3, -0.02;
+  expect_equal_to_triplet_route(mesh, collapsed, 1e-4, false);
+}
