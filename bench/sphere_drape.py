@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """Benchmark: the seed's Example 1 (1 x 1 m cloth, 50 x 50 nodes, sphere r = 0.125 m, 2 s).
 
-1. CVODE with the default options over the whole example: wall time, steps, evaluations,
-   the share of wall time in force assembly, Jacobian assembly, factorisation + solves and
-   contact, peak memory, and the drape's measures.
+1. CVODE with the default options over the whole example, without and with
+   self-collision (the default): wall time, steps, evaluations, the share of wall time in
+   force assembly, Jacobian assembly, factorisation + solves and contact, peak memory, the
+   drape's measures, self-intersections, and the ratio of the two wall times.
 2. Equal accuracy, CVODE against the fixed-step implicit Euler baseline. A cloth wrapping
    a sphere buckles as soon as it lands (hoop compression), so its later states depend on
    perturbations at the rounding level: two tight CVODE runs (rtol 1e-5 and 1e-6) of a
@@ -77,7 +78,8 @@ def report_run(r: Run) -> dict:
     print(f"wall {wall:.2f} s, steps {m['steps']}, rhs {m['rhs_evals']}, jacobians "
           f"{m['jacobian_evals']} (forced {m['forced_jacobian_updates']}), factorizations "
           f"{m['factorizations']}, Newton failures {m['nonlinear_convergence_failures']}, "
-          f"max_penetration_m {m['max_penetration_m']}, nan {not np.all(np.isfinite(r.V))}")
+          f"max_penetration_m {m['max_penetration_m']}, nan {not np.all(np.isfinite(r.V))}, "
+          f"self_intersections {m['self_intersections']}, CCD refusals {m['ccd_refusals']}")
     print(f"share of wall: forces {m['time_in_forces_s'] / wall:.0%}, jacobians "
           f"{m['time_in_jacobians_s'] / wall:.0%}, factorisation+solves "
           f"{(m['time_in_factorization_s'] + m['time_in_solves_s']) / wall:.0%}, contact "
@@ -96,9 +98,13 @@ def main() -> int:
     a = p.parse_args()
     nodes, t_end, window = (25, 0.5, 0.1) if a.quick else (a.nodes, a.time, a.window)
 
-    print(f"== 1. CVODE, defaults, {nodes} x {nodes} nodes, {t_end} s simulated")
-    report_run(drape(nodes, t_end))
+    print(f"== 1a. CVODE, defaults without self-collision, {nodes} x {nodes} nodes, "
+          f"{t_end} s simulated")
+    off = report_run(drape(nodes, t_end, self_collision=False))
     print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    print(f"== 1b. CVODE, defaults (self-collision on), {nodes} x {nodes} nodes, {t_end} s simulated")
+    on = report_run(drape(nodes, t_end))
+    print(f"self-collision costs {on['wall_time_s'] / off['wall_time_s']:.2f} x the run without")
 
     print(f"== 2. equal accuracy over the first {window} s "
           "(error = RMS node distance to a tight CVODE run)")

@@ -15,8 +15,10 @@
 //
 // What this catches that checking the end state does not: a node that passes through a
 // thin part of a body (a shell-mode scan, a finger, a table edge) within one step and ends
-// outside on the far side. Obstacles are posed once for the whole step (at its end time):
-// for a moving obstacle this is the step's relative motion to first order only.
+// outside on the far side. A moving obstacle is handled in its own frame: each node's start
+// is carried by the obstacle's rigid motion over the step (from its pose at the start to
+// that at the end) and the straight path from there to the node's end is traced against
+// the obstacle at its end pose, i.e. the relative motion, linearised over the step.
 #pragma once
 
 #include <Eigen/Core>
@@ -32,10 +34,20 @@ struct ObstacleCcdOptions {
   int max_iterations = 64;              ///< steps per node and obstacle before "unsafe" (>= 1)
 };
 
-/// The first node (index) whose straight path x0 -> x1 comes within `offset_m` of an obstacle
-/// (gap <= 0 somewhere on the path, or undecided within max_iterations), or -1 when every
-/// path is safe. x0, x1: packed positions (3 #V, m), x0 admissible (every gap > 0).
-/// Throws InvalidInput on size mismatch, non-finite positions, offset_m < 0 or bad options.
+/// The index of a node whose path x0 -> x1 comes within `offset_m` of an obstacle (gap
+/// <= 0 somewhere on the path, or undecided within max_iterations), or -1 when every path is
+/// safe (obstacles are examined in order, nodes in order within each). x0, x1: packed
+/// positions (3 #V, m), x0 admissible against `obstacles_at_start`;
+/// `obstacles_at_start` and `obstacles_at_end`: the same obstacles posed at the step's start
+/// and end (equal lists for fixed obstacles). Throws InvalidInput on size mismatch,
+/// non-finite positions, offset_m < 0 or bad options.
+int first_unsafe_obstacle_path(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
+                               const Eigen::Ref<const Eigen::VectorXd>& x1_m,
+                               const std::vector<PosedObstacle>& obstacles_at_start,
+                               const std::vector<PosedObstacle>& obstacles_at_end,
+                               double offset_m, const ObstacleCcdOptions& options = {});
+
+/// The same for obstacles that do not move during the step.
 int first_unsafe_obstacle_path(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                                const Eigen::Ref<const Eigen::VectorXd>& x1_m,
                                const std::vector<PosedObstacle>& obstacles, double offset_m,

@@ -125,9 +125,10 @@ bool ClothModel::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
 
 bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                  const Eigen::Ref<const Eigen::VectorXd>& x1,
-                                 const std::vector<PosedObstacle>& obstacles) const {
-  if (!obstacles.empty() &&
-      first_unsafe_obstacle_path(x0, x1, obstacles, contact_.thickness_m) >= 0)
+                                 const std::vector<PosedObstacle>& at_start,
+                                 const std::vector<PosedObstacle>& at_end) const {
+  if (!at_end.empty() &&
+      first_unsafe_obstacle_path(x0, x1, at_start, at_end, contact_.thickness_m) >= 0)
     return false;
   return !self_contact_ ||
          max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m()) >= 1.0;

@@ -148,10 +148,18 @@ class ClothModel {
   /// offset (collision/obstacle_ccd.hpp) and, with self-collision, no pair of the cloth
   /// closes to within 10 % of its gap at x0 (additive CCD, collision/ccd.hpp: t = 1 is
   /// safe), so a step that tunnels cloth through cloth or through a body is refused.
-  /// `obstacles` posed at the step's end.
+  /// `obstacles_at_start`, `obstacles_at_end`: the obstacles posed at the step's start and
+  /// end (a moving obstacle is traced in its own frame).
   bool path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                        const Eigen::Ref<const Eigen::VectorXd>& x1_m,
-                       const std::vector<PosedObstacle>& obstacles) const;
+                       const std::vector<PosedObstacle>& obstacles_at_start,
+                       const std::vector<PosedObstacle>& obstacles_at_end) const;
+  /// The same for obstacles that do not move during the step.
+  bool path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
+                       const Eigen::Ref<const Eigen::VectorXd>& x1_m,
+                       const std::vector<PosedObstacle>& obstacles) const {
+    return path_admissible(x0_m, x1_m, obstacles, obstacles);
+  }
 
   /// Total force on the nodes (3 #V, N), written into F. Requires admissible(x).
   /// If `contact_force_N` is given, the per-node contact + friction force (3 #V, N) is

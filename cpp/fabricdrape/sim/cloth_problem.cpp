@@ -10,6 +10,11 @@ ClothProblem::ClothProblem(const Scene& scene, SimTK::State state)
       membrane_assembly_(scene.model().membrane(), pattern_) {
   last_accepted_t_ = accepted_.getTime();
   accepted_x_ = scene_.cloth().positions(accepted_);
+  {
+    SimTK::State s0 = accepted_;
+    scene_.system().realize(s0, SimTK::Stage::Velocity);
+    accepted_obstacles_ = scene_.cloth().posed_obstacles(s0);
+  }
   const Eigen::VectorXd& m = scene_.model().masses_kg();
   masses3_.resize(3 * m.size());
   for (Eigen::Index i = 0; i < m.size(); ++i) masses3_.segment<3>(3 * i).setConstant(m(i));
@@ -34,7 +39,8 @@ bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>&
     ++inadmissible_;
     return false;
   }
-  if (scene_.model().path_admissible(accepted_x_, x, scene_.cloth().posed_obstacles(work_)))
+  if (scene_.model().path_admissible(accepted_x_, x, accepted_obstacles_,
+                                     scene_.cloth().posed_obstacles(work_)))
     return true;
   ++inadmissible_;
   ++ccd_refusals_;
@@ -115,6 +121,7 @@ void ClothProblem::on_step_accepted(double t, const Eigen::Ref<const Eigen::Vect
     return;
   }
   load(work_, t, x, v);
+  accepted_obstacles_ = scene_.cloth().posed_obstacles(work_);
   const double h = t - last_accepted_t_;
   last_accepted_t_ = t;
   stale_ = stiffness_changed(contact_stiffness(work_), h);

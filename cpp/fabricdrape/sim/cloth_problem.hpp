@@ -75,6 +75,7 @@ class ClothProblem : public SecondOrderProblem {
   long inadmissible_ = 0;
   long ccd_refusals_ = 0;
   Eigen::VectorXd accepted_x_;  // positions of accepted_, m (the CCD's start)
+  std::vector<PosedObstacle> accepted_obstacles_;  // obstacles posed at accepted_
   std::vector<double> jacobian_contact_stiffness_;
   bool stale_ = false;
   double last_accepted_t_ = 0.0;  // s, for the step size in stiffness_changed()

@@ -80,3 +80,25 @@ TEST(ObstacleCcd, BadInputNamesTheField) {
 
 }  // namespace
 }  // namespace fabricdrape
+
+namespace fabricdrape {
+namespace {
+
+TEST(ObstacleCcd, NodeCarriedByAMovingObstacleIsSafeInItsFrame) {
+  // A node 1.5 mm above a plate that rises 5 mm during the step and ends 1.5 mm above it
+  // again: safe in the plate's frame (it did not move relative to it), although its start
+  // lies inside the plate's END pose.
+  Pose up;
+  up.p_WS = Eigen::Vector3d(0, 0.005, 0);
+  const PosedObstacle start(Box{Eigen::Vector3d(0.1, 0.001, 0.1)}, Pose{});
+  const PosedObstacle end(Box{Eigen::Vector3d(0.1, 0.001, 0.1)}, up);
+  const Eigen::VectorXd x0 = Eigen::Vector3d(0, 0.0025, 0), x1 = Eigen::Vector3d(0, 0.0075, 0);
+  EXPECT_EQ(first_unsafe_obstacle_path(x0, x1, {start}, {end}, 5e-4), -1);
+  EXPECT_EQ(first_unsafe_obstacle_path(x0, x1, {end}, 5e-4), 0);  // end pose only: refused
+  // A node that stays put while the plate rises through it is caught.
+  EXPECT_EQ(first_unsafe_obstacle_path(x0, Eigen::Vector3d(0, 0.0025 - 0.01, 0).eval(),
+                                       {start}, {end}, 5e-4), 0);
+}
+
+}  // namespace
+}  // namespace fabricdrape
