@@ -40,6 +40,8 @@ def test_stiffer_cloth_makes_fewer_folds_at_rest(tmp_path):
           f"{soft['wall_time_s']:.0f} s wall")
     assert stiff["at_rest"] and soft["at_rest"]
     assert stiff["max_penetration_m"] == 0.0 and soft["max_penetration_m"] == 0.0
+    # self-collision is on by default: the soft case folds the most and must not cross itself
+    assert stiff["self_intersections"] == 0 and soft["self_intersections"] == 0
     assert stiff["folds"] < soft["folds"]
     # The stiffer cloth also stands out further (larger projected area), an independent
     # reading of the same claim.
