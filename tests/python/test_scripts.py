@@ -29,7 +29,7 @@ def test_sphere_writes_every_output(tmp_path):
                 "self_intersections"):
         assert key in m, key
     assert m["nodes"] == 121 and m["triangles"] == 200
-    assert m["max_penetration_m"] == 0.0
+    assert m["max_penetration_m"] == 0.0 and m["self_intersections"] == 0
     assert m["sim_time_s"] == pytest.approx(0.4)
     cfg = json.loads((out / "config.json").read_text())
     assert cfg["fabric"]["name"] == "cotton-rayon" and cfg["radius_m"] == 0.1
@@ -42,7 +42,7 @@ def test_tablecloth_runs(tmp_path):
                "--no-render")
     assert r.returncode == 0, r.stderr
     m = json.loads((out / "metrics.json").read_text())
-    assert m["max_penetration_m"] == 0.0 and m["nodes"] == 121
+    assert m["max_penetration_m"] == 0.0 and m["nodes"] == 121 and m["self_intersections"] == 0
 
 
 @pytest.mark.parametrize("args, message", [

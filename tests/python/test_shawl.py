@@ -65,7 +65,7 @@ def test_shawl_fast_run_writes_outputs_and_pressure(tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert m["status"] == "ok" and m["sim_time_s"] == pytest.approx(0.3)
     assert m["max_penetration_m"] == 0.0
-    assert isinstance(m["self_intersections"], int)
+    assert m["self_intersections"] == 0  # self-collision is on by default
     cfg = json.loads((out / "config.json").read_text())
     assert cfg["fabric"]["name"] == "silk" and cfg["body"] == "body-38"
     assert cfg["obstacles"][0]["kind"] == "mesh"
@@ -231,7 +231,7 @@ def test_default_shawl_to_rest(tmp_path):
     r = shawl("--out", str(out), "--quiet", "--no-render", timeout=3600)
     assert r.returncode == 0, r.stderr
     m = json.loads((out / "metrics.json").read_text())
-    assert m["at_rest"] and m["max_penetration_m"] == 0.0
+    assert m["at_rest"] and m["max_penetration_m"] == 0.0 and m["self_intersections"] == 0
     fb = m["force_balance"]
     assert fb["residual_N"] <= fb["bound_at_rest_N"]
     assert fb["vertical_contact_over_weight"] == pytest.approx(1.0, abs=0.05)

@@ -102,14 +102,22 @@ double Drape::max_relative_force() const {
   // it balances: a node bearing n times its weight on the stiff barrier (the top of a
   // sphere under a hanging skirt: n ~ 100 was measured) would otherwise need its gap to
   // within 0.02 g / (kappa b'') ~ 3e-8 m, far below any sensible position tolerance.
-  const Eigen::VectorXd& m = scene_.model().masses_kg();
+  // The load includes the self-contact force a node bears (a node pressed between two
+  // layers of a crease, or carrying an upper layer): against the weight and the obstacle
+  // contact alone, the soft Example 2 drape (40 x 40, x0.2) kept a relative force of 1-13
+  // at RMS speeds of 6 mm/s and never came to rest within the 20 s limit (measured).
+  const ClothModel& model = scene_.model();
+  const Eigen::VectorXd& m = model.masses_kg();
   Eigen::VectorXd F(3 * m.size()), Fc;
-  scene_.model().forces(x(), v(), obstacles(), F, &Fc);
-  const double g = scene_.model().options().gravity_m_s2.norm();
+  model.forces(x(), v(), obstacles(), F, &Fc);
+  Eigen::VectorXd Fs = Eigen::VectorXd::Zero(F.size());
+  if (model.self_contact()) model.self_contact()->add_gradient(x(), Fs);
+  const double g = model.options().gravity_m_s2.norm();
   double worst = 0;
   for (Eigen::Index i = 0; i < m.size(); ++i)
     worst = std::max(worst, F.segment<3>(3 * i).norm() /
-                                (m(i) * (g > 0 ? g : 1.0) + Fc.segment<3>(3 * i).norm()));
+                                (m(i) * (g > 0 ? g : 1.0) + Fc.segment<3>(3 * i).norm() +
+                                 Fs.segment<3>(3 * i).norm()));
   return worst;
 }
 

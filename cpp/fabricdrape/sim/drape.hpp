@@ -48,8 +48,9 @@ struct DrapeOptions {
 /// Rest criteria: the cloth is at rest when both hold.
 struct RestTolerances {
   double rms_speed_m_s = 2e-3;  ///< root-mean-square node speed (mass-weighted), m/s
-  /// max over nodes of |F_i| / (m_i g + |C_i|): the net force against the node's load (its
-  /// weight plus the contact force C_i it bears, barrier + friction + contact damping)
+  /// max over nodes of |F_i| / (m_i g + |C_i| + |S_i|): the net force against the node's load
+  /// (its weight plus the obstacle contact force C_i it bears, barrier + friction + contact
+  /// damping, plus its self-contact force S_i)
   double max_relative_force = 2e-2;
 };
 
@@ -79,9 +80,10 @@ class Drape {
   double kinetic_energy_J() const;
   /// Mass-weighted RMS speed sqrt(2 KE / M), m/s.
   double rms_speed_m_s() const;
-  /// max over nodes of |F_i(x, v)| / (m_i g + |C_i|): the net force (elastic + gravity +
-  /// contact + friction + damping) relative to the node's load, its weight plus the contact
-  /// force C_i it bears; 0 at equilibrium.
+  /// max over nodes of |F_i(x, v)| / (m_i g + |C_i| + |S_i|): the net force (elastic +
+  /// gravity + contact + self-contact + friction + damping) relative to the node's load, its
+  /// weight plus the obstacle contact force C_i and the self-contact force S_i it bears; 0 at
+  /// equilibrium.
   double max_relative_force() const;
   bool at_rest(const RestTolerances& tol = {}) const;
   /// The obstacles posed at the current time, with their velocities.
