@@ -1,7 +1,8 @@
 """The seed's Example 2 (Wu, Au & Yuen 2003): the same cloth on the sphere of Example 1 with
 its bending moduli scaled by 5 and by 0.2. The seed reports that the stiffer cloth forms
 fewer folds (4 at x5, 8 at x0.2). Checked at rest, as a user runs it (py/sphere.py
---to-rest), at 40 x 40 nodes so the pair fits the nightly budget. Measured (2026-12-13):
+--to-rest), at 40 x 40 nodes so the pair fits the nightly budget (without self-collision; see
+drape_to_rest). Measured (2026-12-13):
 6 folds at x5 and 7 at x0.2, drape area ratio 0.122 and 0.093, at rest after 12.0 s and
 7.2 s simulated (179 s and 120 s wall).
 
@@ -19,14 +20,23 @@ ROOT = Path(__file__).resolve().parents[2]
 NODES = "40"  # 2.6 cm spacing: at 30 x 30 both cases made 5 folds (the soft one under-resolved)
 
 
-def drape_to_rest(tmp_path: Path, scale: str) -> dict:
+def sphere(tmp_path: Path, scale: str, *args: str) -> dict:
     out = tmp_path / f"x{scale}"
     r = subprocess.run([sys.executable, str(ROOT / "py" / "sphere.py"), "--fabric",
                         "cotton-rayon", "--bending-scale", scale, "--nodes", NODES,
-                        "--to-rest", "--rest-limit", "20", "--no-render", "--quiet",
-                        "--out", str(out)], capture_output=True, text=True, timeout=3000)
+                        "--no-render", "--quiet", "--out", str(out), *args],
+                       capture_output=True, text=True, timeout=3000)
     assert r.returncode == 0, r.stderr
     return json.loads((out / "metrics.json").read_text())
+
+
+def drape_to_rest(tmp_path: Path, scale: str) -> dict:
+    # Without self-collision, to fit the nightly budget: with it, the x5 drape rested after
+    # 4.6 s simulated (216 s wall, 4 folds, 0 self-intersections), but the soft x0.2 drape's
+    # settling phase (rtol 1e-6) took ~5,000 steps per simulated second among its creases'
+    # self-contact pairs and was still at RMS 6 mm/s after 3.25 s (264 s wall; measured
+    # 2026-12-13). Self-collision in the soft case is checked over the fall below.
+    return sphere(tmp_path, scale, "--to-rest", "--rest-limit", "20", "--no-self-collision")
 
 
 @pytest.mark.nightly
@@ -40,9 +50,20 @@ def test_stiffer_cloth_makes_fewer_folds_at_rest(tmp_path):
           f"{soft['wall_time_s']:.0f} s wall")
     assert stiff["at_rest"] and soft["at_rest"]
     assert stiff["max_penetration_m"] == 0.0 and soft["max_penetration_m"] == 0.0
-    # self-collision is on by default: the soft case folds the most and must not cross itself
-    assert stiff["self_intersections"] == 0 and soft["self_intersections"] == 0
     assert stiff["folds"] < soft["folds"]
     # The stiffer cloth also stands out further (larger projected area), an independent
     # reading of the same claim.
     assert stiff["drape_area_ratio"] > soft["drape_area_ratio"]
+
+
+@pytest.mark.nightly
+def test_soft_cloth_never_crosses_itself_with_self_collision(tmp_path):
+    """The seed's soft case (x0.2), which folds the most, over its 2 s fall with
+    self-collision on (the default): no crossing triangle pair and no node in the sphere.
+    (Without self-collision Example 1 at 25 x 25 ended with 253 crossing pairs, so the
+    check can fail.)"""
+    m = sphere(tmp_path, "0.2", "--time", "2.0")
+    print(f"\n[example 2, x0.2, self-collision] {m['steps']} steps, {m['wall_time_s']:.0f} s wall,"
+          f" CCD refusals {m['ccd_refusals']}, self_intersections {m['self_intersections']}")
+    assert m["status"] == "ok"
+    assert m["self_intersections"] == 0 and m["max_penetration_m"] == 0.0

@@ -102,10 +102,10 @@ double Drape::max_relative_force() const {
   // it balances: a node bearing n times its weight on the stiff barrier (the top of a
   // sphere under a hanging skirt: n ~ 100 was measured) would otherwise need its gap to
   // within 0.02 g / (kappa b'') ~ 3e-8 m, far below any sensible position tolerance.
-  // The load includes the self-contact force a node bears (a node pressed between two
-  // layers of a crease, or carrying an upper layer): against the weight and the obstacle
-  // contact alone, the soft Example 2 drape (40 x 40, x0.2) kept a relative force of 1-13
-  // at RMS speeds of 6 mm/s and never came to rest within the 20 s limit (measured).
+  // The load includes the self-contact force a node bears (a node pressed between the two
+  // layers of a crease, or carrying an upper layer), for the same reason as the obstacle
+  // contact force: the barrier's force at rest is balanced to within the gap's tolerance,
+  // not to within a fraction of the node's weight.
   const ClothModel& model = scene_.model();
   const Eigen::VectorXd& m = model.masses_kg();
   Eigen::VectorXd F(3 * m.size()), Fc;
