@@ -20,10 +20,10 @@ ROOT = Path(__file__).resolve().parents[2]
 NODES = "40"  # 2.6 cm spacing: at 30 x 30 both cases made 5 folds (the soft one under-resolved)
 
 
-def sphere(tmp_path: Path, scale: str, *args: str) -> dict:
+def sphere(tmp_path: Path, scale: str, *args: str, nodes: str = NODES) -> dict:
     out = tmp_path / f"x{scale}"
     r = subprocess.run([sys.executable, str(ROOT / "py" / "sphere.py"), "--fabric",
-                        "cotton-rayon", "--bending-scale", scale, "--nodes", NODES,
+                        "cotton-rayon", "--bending-scale", scale, "--nodes", nodes,
                         "--no-render", "--quiet", "--out", str(out), *args],
                        capture_output=True, text=True, timeout=3000)
     assert r.returncode == 0, r.stderr
@@ -62,7 +62,10 @@ def test_soft_cloth_never_crosses_itself_with_self_collision(tmp_path):
     self-collision on (the default): no crossing triangle pair and no node in the sphere.
     (Without self-collision Example 1 at 25 x 25 ended with 253 crossing pairs, so the
     check can fail.)"""
-    m = sphere(tmp_path, "0.2", "--time", "2.0")
+    # 25 x 25 nodes: measured 41 s wall, 2,023 steps, 14 CCD refusals, 0 crossing pairs. At
+    # 40 x 40 one run took 104 s, another (chunked differently by run()) more than 12 min,
+    # too uncertain for the nightly budget.
+    m = sphere(tmp_path, "0.2", "--time", "2.0", nodes="25")
     print(f"\n[example 2, x0.2, self-collision] {m['steps']} steps, {m['wall_time_s']:.0f} s wall,"
           f" CCD refusals {m['ccd_refusals']}, self_intersections {m['self_intersections']}")
     assert m["status"] == "ok"
