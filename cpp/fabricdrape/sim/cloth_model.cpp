@@ -32,6 +32,17 @@ std::pair<double, int> min_rest_altitude_m(const ClothMesh& mesh) {
   return {best, at};
 }
 
+// Barrier stiffness kappa, 1/s^2: the larger of the rest-gap value (a node resting at
+// s* dhat under its weight, shared among `pairs_per_node` active pairs) and the value that
+// stops a node arriving at `impact_speed_m_s` within 0.1 dhat, v^2 / (2 b(0.1 dhat)).
+double barrier_kappa_1_s2(double dhat_m, double rest_gap_fraction, double gravity_m_s2,
+                          double pairs_per_node, double impact_speed_m_s) {
+  const double rest = kappa_for_rest_gap(dhat_m, rest_gap_fraction, gravity_m_s2) / pairs_per_node;
+  const double impact =
+      impact_speed_m_s * impact_speed_m_s / (2.0 * ipc_barrier(0.1 * dhat_m, dhat_m));
+  return std::max(rest, impact);
+}
+
 }  // namespace
 
 ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
@@ -62,10 +73,9 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
   v.throw_if_any();
   contact_ = options_.contact ? *options_.contact : contact_parameters_for(fabrics_.front());
   if (!contact_.kappa_1_s2) {
-    const double dhat = contact_.dhat_m, vi = options_.contact_impact_speed_m_s;
-    const double rest = kappa_for_rest_gap(dhat, contact_.rest_gap_fraction, contact_.gravity_m_s2);
-    const double impact = vi * vi / (2.0 * ipc_barrier(0.1 * dhat, dhat));
-    contact_.kappa_1_s2 = std::max(rest, impact);
+    contact_.kappa_1_s2 = barrier_kappa_1_s2(contact_.dhat_m, contact_.rest_gap_fraction,
+                                             contact_.gravity_m_s2, 1.0,
+                                             options_.contact_impact_speed_m_s);
   }
   if (options_.friction) {
     friction_ = *options_.friction;
@@ -90,10 +100,9 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
       // within 0.1 dhat. The rest-gap value alone (self_contact.hpp, 913 1/s^2) is 1000x
       // softer and stopped a fold arriving at 0.5 m/s only at a gap of ~e^-140 dhat: a 25 x 25
       // Example 1 then took 815 steps for 0.3 s, 545 of them refused (measured).
-      const double vi = options_.contact_impact_speed_m_s, dhat = sp.dhat_m;
-      sp.kappa_1_s2 = std::max(kappa_for_rest_gap(dhat, sp.rest_gap_fraction, sp.gravity_m_s2) /
-                                   kSelfContactReferencePairWeight,
-                               vi * vi / (2.0 * ipc_barrier(0.1 * dhat, dhat)));
+      sp.kappa_1_s2 = barrier_kappa_1_s2(sp.dhat_m, sp.rest_gap_fraction, sp.gravity_m_s2,
+                                         kSelfContactReferencePairWeight,
+                                         options_.contact_impact_speed_m_s);
     }
     self_contact_ = std::make_unique<SelfContactBarrier>(mesh_, masses_, sp);
     // A flat rest sheet must not feel itself (self_contact.hpp, "Limits").
@@ -257,7 +266,8 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     }
   }
   // Self-contact pairs couple nodes of distant triangles: their 12 x 12 blocks lie outside
-  // the mesh's 1-ring pattern and come last (BlockPattern keeps the others' positions).
+  // the mesh's 1-ring pattern and come last, so BlockPattern's cached positions of the
+  // element terms before them stay valid.
   if (self_contact_) {
     Triplets Hs;
     if (sc)
