@@ -55,9 +55,11 @@ double additive_ccd(Vector12d x, Vector12d dx, bool edge_edge, double xi, double
 
 }  // namespace
 
-double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                         const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
-                         const CcdOptions& options) {
+namespace {
+
+void check_ccd_inputs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                      const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                      const CcdOptions& options) {
   const int nv = mesh.num_nodes();
   ViolationList vl("max_safe_fraction");
   if (x0.size() != 3 * nv)
@@ -73,7 +75,63 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
   if (options.max_iterations < 1)
     vl.add("options.max_iterations", std::to_string(options.max_iterations), "must be >= 1");
   vl.throw_if_any();
+}
 
+/// Additive CCD of every listed pair (pairs sharing a node skipped): the smallest time of
+/// impact, or 1. Inputs checked by the caller.
+double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                   const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                   const std::vector<std::array<int, 2>>& point_triangle,
+                   const std::vector<std::array<int, 2>>& edge_edge, const CcdOptions& options) {
+  const Eigen::MatrixX3i& F = mesh.triangles();
+  const Eigen::MatrixX2i& E = mesh.edges();
+  const auto P0 = [&](int i) { return Vector3d(x0.segment<3>(3 * i)); };
+  const auto P1 = [&](int i) { return Vector3d(x1.segment<3>(3 * i)); };
+  double t = 1.0;
+  const double eta = options.conservative_rescaling;
+  const auto run = [&](const int (&nodes)[4], bool ee) {
+    Vector12d x, dx;
+    for (int k = 0; k < 4; ++k) {
+      x.segment<3>(3 * k) = P0(nodes[k]);
+      dx.segment<3>(3 * k) = P1(nodes[k]) - P0(nodes[k]);
+    }
+    const double d0 = std::sqrt(
+        ee ? edge_edge_distance2(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9))
+           : point_triangle_distance2(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6),
+                                      x.segment<3>(9)));
+    if (!(d0 > min_separation_m))
+      throw SimulationError(
+          std::string("max_safe_fraction: the start state x0 already has ") +
+          (ee ? "edges (" : "node ") + std::to_string(nodes[0]) +
+          (ee ? "-" + std::to_string(nodes[1]) + ") and (" : " and triangle (") +
+          std::to_string(ee ? nodes[2] : nodes[1]) + "-" + std::to_string(ee ? nodes[3] : nodes[2]) +
+          (ee ? "" : "-" + std::to_string(nodes[3])) + ") at distance " + format_number(d0) +
+          " m <= min_separation_m = " + format_number(min_separation_m) + " m");
+    // Only pairs that could end before the current minimum matter: tmax = t.
+    const double toi = additive_ccd(x, dx, ee, min_separation_m, t, eta, options.max_iterations);
+    if (toi <= t) t = toi;
+  };
+  for (const auto& [v, f] : point_triangle) {
+    if (F(f, 0) == v || F(f, 1) == v || F(f, 2) == v) continue;
+    const int nodes[4] = {v, F(f, 0), F(f, 1), F(f, 2)};
+    run(nodes, false);
+  }
+  for (const auto& [a, b] : edge_edge) {
+    const int nodes[4] = {E(a, 0), E(a, 1), E(b, 0), E(b, 1)};
+    if (nodes[0] == nodes[2] || nodes[0] == nodes[3] || nodes[1] == nodes[2] || nodes[1] == nodes[3])
+      continue;
+    run(nodes, true);
+  }
+  return t;
+}
+
+}  // namespace
+
+double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                         const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                         const CcdOptions& options) {
+  check_ccd_inputs(mesh, x0, x1, min_separation_m, options);
+  const int nv = mesh.num_nodes();
   const Eigen::MatrixX3i& F = mesh.triangles();
   const Eigen::MatrixX2i& E = mesh.edges();
   const double r = 0.5 * min_separation_m;
@@ -99,45 +157,36 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
     }
     eb[e].inflate(r);
   }
-  double t = 1.0;
-  const double eta = options.conservative_rescaling;
-  const auto run = [&](const int (&nodes)[4], bool ee) {
-    Vector12d x, dx;
-    for (int k = 0; k < 4; ++k) {
-      x.segment<3>(3 * k) = P0(nodes[k]);
-      dx.segment<3>(3 * k) = P1(nodes[k]) - P0(nodes[k]);
-    }
-    const double d0 = std::sqrt(
-        ee ? edge_edge_distance2(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9))
-           : point_triangle_distance2(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6),
-                                      x.segment<3>(9)));
-    if (!(d0 > min_separation_m))
-      throw SimulationError(
-          std::string("max_safe_fraction: the start state x0 already has ") +
-          (ee ? "edges (" : "node ") + std::to_string(nodes[0]) +
-          (ee ? "-" + std::to_string(nodes[1]) + ") and (" : " and triangle (") +
-          std::to_string(ee ? nodes[2] : nodes[1]) + "-" + std::to_string(ee ? nodes[3] : nodes[2]) +
-          (ee ? "" : "-" + std::to_string(nodes[3])) + ") at distance " + format_number(d0) +
-          " m <= min_separation_m = " + format_number(min_separation_m) + " m");
-    // Only pairs that could end before the current minimum matter: tmax = t.
-    const double toi = additive_ccd(x, dx, ee, min_separation_m, t, eta, options.max_iterations);
-    if (toi <= t) t = toi;
-  };
   std::vector<std::pair<int, int>> pairs;
+  std::vector<std::array<int, 2>> pt, ee;
   overlapping_box_pairs(vb, fb, pairs);
-  for (const auto& [v, f] : pairs) {
-    if (F(f, 0) == v || F(f, 1) == v || F(f, 2) == v) continue;
-    const int nodes[4] = {v, F(f, 0), F(f, 1), F(f, 2)};
-    run(nodes, false);
-  }
+  pt.reserve(pairs.size());
+  for (const auto& [v, f] : pairs) pt.push_back({v, f});
   overlapping_box_pairs(eb, pairs);
-  for (const auto& [a, b] : pairs) {
-    const int nodes[4] = {E(a, 0), E(a, 1), E(b, 0), E(b, 1)};
-    if (nodes[0] == nodes[2] || nodes[0] == nodes[3] || nodes[1] == nodes[2] || nodes[1] == nodes[3])
-      continue;
-    run(nodes, true);
-  }
-  return t;
+  ee.reserve(pairs.size());
+  for (const auto& [a, b] : pairs) ee.push_back({a, b});
+  return trace_pairs(mesh, x0, x1, min_separation_m, pt, ee, options);
+}
+
+double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                         const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                         const std::vector<std::array<int, 2>>& point_triangle,
+                         const std::vector<std::array<int, 2>>& edge_edge,
+                         const CcdOptions& options) {
+  check_ccd_inputs(mesh, x0, x1, min_separation_m, options);
+  const int nv = mesh.num_nodes();
+  const long nf = mesh.triangles().rows(), ne = mesh.edges().rows();
+  for (const auto& [v, f] : point_triangle)
+    if (v < 0 || v >= nv || f < 0 || f >= nf)
+      throw InvalidInput("max_safe_fraction",
+                         {{"point_triangle", "(" + std::to_string(v) + ", " + std::to_string(f) + ")",
+                           "node must be in [0, #V), triangle in [0, #F)"}});
+  for (const auto& [a, b] : edge_edge)
+    if (a < 0 || a >= ne || b < 0 || b >= ne)
+      throw InvalidInput("max_safe_fraction",
+                         {{"edge_edge", "(" + std::to_string(a) + ", " + std::to_string(b) + ")",
+                           "edges must be in [0, #E)"}});
+  return trace_pairs(mesh, x0, x1, min_separation_m, point_triangle, edge_edge, options);
 }
 
 }  // namespace fabricdrape

@@ -23,6 +23,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <vector>
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 
@@ -46,6 +48,18 @@ struct CcdOptions {
 /// (then no t > 0 is safe).
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                         const CcdOptions& options = {});
+
+/// The same over given candidate pairs only, without a broad phase: `point_triangle` holds
+/// (node, triangle) and `edge_edge` (edge a, edge b) index pairs (those of a
+/// SelfContactCandidates). The result is max_safe_fraction's whenever the candidates hold
+/// every pair that comes within min_separation_m along the path (e.g. Verlet candidates
+/// valid at every point of it); pairs sharing a node are skipped. Throws as above, and
+/// InvalidInput for an index out of range.
+double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                         const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                         const std::vector<std::array<int, 2>>& point_triangle,
+                         const std::vector<std::array<int, 2>>& edge_edge,
                          const CcdOptions& options = {});
 
 }  // namespace fabricdrape

@@ -211,4 +211,51 @@ bool ContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x) cons
   return true;
 }
 
+int ContactBarrier::push_out(Eigen::Ref<Eigen::VectorXd> x, double target_gap_m) const {
+  check_size(x);
+  if (!(target_gap_m > 0) || !std::isfinite(target_gap_m))
+    throw InvalidInput("ContactBarrier::push_out",
+                       {{"target_gap_m", format_number(target_gap_m) + " m", "must be finite and > 0"}});
+  int moved = 0;
+  for (int i = 0; i < num_nodes(); ++i) {
+    bool node_moved = false;
+    for (int pass = 0; pass < 2; ++pass)
+      for (const PosedObstacle& ob : obstacles_) {
+        for (int it = 0; it < 4; ++it) {
+          const SdfSample s = ob.evaluate_world(x.segment<3>(3 * i));
+          const double gap = s.phi_m - params_.thickness_m;
+          if (!(gap < target_gap_m) || std::abs(gap - target_gap_m) <= 0.01 * target_gap_m) break;
+          x.segment<3>(3 * i) += (target_gap_m - gap) * s.normal;
+          node_moved = true;
+        }
+      }
+    if (node_moved) ++moved;
+  }
+  return moved;
+}
+
+Eigen::VectorXd ContactBarrier::approach_fractions(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                                   const Eigen::Ref<const Eigen::VectorXd>& dx,
+                                                   double keep) const {
+  check_size(x);
+  check_size(dx);
+  if (!(keep > 0 && keep < 1))
+    throw InvalidInput("ContactBarrier::approach_fractions",
+                       {{"keep", format_number(keep), "must be in (0, 1)"}});
+  Eigen::VectorXd a = Eigen::VectorXd::Ones(num_nodes());
+  for (int i = 0; i < num_nodes(); ++i) {
+    const Eigen::Vector3d p = x.segment<3>(3 * i), d = dx.segment<3>(3 * i);
+    const double reach = params_.dhat_m + d.norm();
+    for (const PosedObstacle& ob : obstacles_) {
+      const double phi = ob.distance_m(p);  // cheap bound first: 1-Lipschitz
+      const double gap = phi - params_.thickness_m;
+      if (!(gap > 0) || gap > reach) continue;
+      const double rate = ob.evaluate_world(p).normal.dot(d);  // d gap along the update
+      if (rate >= -(1.0 - keep) * gap) continue;
+      a(i) = std::min(a(i), (1.0 - keep) * gap / -rate);
+    }
+  }
+  return a;
+}
+
 }  // namespace fabricdrape

@@ -139,6 +139,21 @@ class ContactBarrier : public EnergyTerm {
   double max_penetration_m(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   /// True when x is finite and every gap is > 0.
   bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  /// Moves every node whose gap to an obstacle is below `target_gap_m` (> 0, m) along that
+  /// obstacle's outward normal to a gap of `target_gap_m` (a Newton step on the signed
+  /// distance, x += (target - gap) n, repeated until the gap is within 1 % of the target
+  /// or 4 times, and once more over all obstacles so that leaving one does not leave a node
+  /// inside another). x (3 #V, m) must be finite. Returns the number of nodes moved. Used to
+  /// give a Newton iteration an admissible starting point, never to change an accepted state.
+  int push_out(Eigen::Ref<Eigen::VectorXd> x, double target_gap_m) const;
+  /// Per node, the largest fraction a in (0, 1] of the displacement dx_i (3 #V each, m) that
+  /// keeps its gap to every obstacle at least `keep` (in (0, 1)) times today's, to first
+  /// order: gap + a n.dx_i >= keep gap. Nodes not moving towards an obstacle, or whose gap
+  /// exceeds dhat + |dx_i| (they cannot reach the barrier), get 1; a node already at gap
+  /// <= 0 gets 1 (nothing to keep). Returns #V factors.
+  Eigen::VectorXd approach_fractions(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const Eigen::Ref<const Eigen::VectorXd>& dx,
+                                     double keep) const;
 
   /// A barrier with the same masses and parameters against other obstacles (e.g. at a new
   /// time). Throws InvalidInput like the constructor.

@@ -68,15 +68,18 @@ void SelfContactBarrier::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) 
                          "must have size 3 * #V = " + std::to_string(3 * mass_.size())}});
 }
 
+bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  return cache.x_ref_m.size() == x.size() && x.allFinite() &&
+         (x - cache.x_ref_m).lpNorm<Eigen::Infinity>() <= 0.5 * cache.margin_m;
+}
+
 void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
                                            SelfContactCandidateCache& cache) const {
   check_size(x);
   if (!(cache.margin_m > 0) || !std::isfinite(cache.margin_m))
     throw InvalidInput("SelfContactCandidateCache",
                        {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
-  if (cache.x_ref_m.size() == x.size() && x.allFinite() &&
-      (x - cache.x_ref_m).lpNorm<Eigen::Infinity>() <= 0.5 * cache.margin_m)
-    return;
+  if (covers(cache, x)) return;
   candidates(x, cache.candidates, cache.margin_m);
   cache.x_ref_m = x;
   ++cache.rebuilds;

@@ -105,6 +105,12 @@ struct SelfContactCandidateCache {
   long rebuilds = 0;            ///< broad phases run so far
 };
 
+/// True when the cache's candidates are valid at x (3 #V, m): x is finite, of the size the
+/// candidates were found at, and every coordinate within margin/2 of x_ref. They are then
+/// valid on the whole segment between two such states too (the region is a box, convex),
+/// so continuous collision detection can trace them instead of running a broad phase.
+bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x);
+
 /// One pair within the barrier's support (0 < gap < dhat).
 struct SelfContactPair {
   bool edge_edge = false;         ///< false: point-triangle

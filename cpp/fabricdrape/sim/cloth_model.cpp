@@ -135,12 +135,25 @@ bool ClothModel::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
 bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                  const Eigen::Ref<const Eigen::VectorXd>& x1,
                                  const std::vector<PosedObstacle>& at_start,
-                                 const std::vector<PosedObstacle>& at_end) const {
+                                 const std::vector<PosedObstacle>& at_end,
+                                 const SelfContactCandidateCache* cache) const {
   if (!at_end.empty() &&
       first_unsafe_obstacle_path(x0, x1, at_start, at_end, contact_.thickness_m) >= 0)
     return false;
-  return !self_contact_ ||
-         max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m()) >= 1.0;
+  return self_safe_fraction(x0, x1, cache) >= 1.0;
+}
+
+double ClothModel::self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                      const Eigen::Ref<const Eigen::VectorXd>& x1,
+                                      const SelfContactCandidateCache* cache) const {
+  if (!self_contact_) return 1.0;
+  // Verlet candidates valid at both ends are valid along the segment (self_contact.hpp)
+  // and hold every pair within thickness + dhat there: the CCD needs no broad phase. The
+  // swept-box broad phase was measured at ~40 % of a 25 x 25 self-collision run.
+  if (cache && covers(*cache, x0) && covers(*cache, x1))
+    return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(),
+                             cache->candidates.point_triangle, cache->candidates.edge_edge);
+  return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m());
 }
 
 void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,

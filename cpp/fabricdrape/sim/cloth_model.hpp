@@ -150,10 +150,20 @@ class ClothModel {
   /// safe), so a step that tunnels cloth through cloth or through a body is refused.
   /// `obstacles_at_start`, `obstacles_at_end`: the obstacles posed at the step's start and
   /// end (a moving obstacle is traced in its own frame).
+  /// `self_cache`: Verlet candidates; when they cover both x0 and x1 (covers()), the
+  /// self-contact CCD traces only their pairs instead of running its own broad phase.
   bool path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                        const Eigen::Ref<const Eigen::VectorXd>& x1_m,
                        const std::vector<PosedObstacle>& obstacles_at_start,
-                       const std::vector<PosedObstacle>& obstacles_at_end) const;
+                       const std::vector<PosedObstacle>& obstacles_at_end,
+                       const SelfContactCandidateCache* self_cache = nullptr) const;
+  /// The fraction t in (0, 1] of the straight step x0 -> x1 (3 #V each, m) along which no
+  /// pair of the cloth closes to within 10 % of its gap at x0 (max_safe_fraction with the
+  /// self-contact thickness); 1 without self-collision. `self_cache` as in path_admissible.
+  /// Throws SimulationError when x0 already has a pair within the thickness.
+  double self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
+                            const Eigen::Ref<const Eigen::VectorXd>& x1_m,
+                            const SelfContactCandidateCache* self_cache = nullptr) const;
   /// The same for obstacles that do not move during the step.
   bool path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                        const Eigen::Ref<const Eigen::VectorXd>& x1_m,

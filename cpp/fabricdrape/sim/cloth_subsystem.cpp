@@ -55,8 +55,8 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     return 0;
   }
 
-  // Self-contact candidates valid at the positions of `s`, or null without self-collision.
-  const SelfContactCandidates* self_candidates(const SimTK::State& s) const {
+  // The candidate cache of `s`, valid at its positions, or null without self-collision.
+  const SelfContactCandidateCache* self_cache(const SimTK::State& s) const {
     const SelfContactBarrier* self = model_->self_contact();
     if (!self) return nullptr;
     const auto xs = x(s);
@@ -64,7 +64,12 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     SelfContactCandidateCache& c =
         SimTK::Value<SelfContactCandidateCache>::updDowncast(updCacheEntry(s, self_cache_)).upd();
     self->update_candidates(xs, c);
-    return &c.candidates;
+    return &c;
+  }
+  // Self-contact candidates valid at the positions of `s`, or null without self-collision.
+  const SelfContactCandidates* self_candidates(const SimTK::State& s) const {
+    const SelfContactCandidateCache* c = self_cache(s);
+    return c ? &c->candidates : nullptr;
   }
 
   Eigen::Map<const Eigen::VectorXd> x(const SimTK::State& s) const { return view(getZ(s), 0, n()); }
@@ -218,6 +223,10 @@ std::vector<PosedObstacle> ClothSubsystem::posed_obstacles(const SimTK::State& s
 bool ClothSubsystem::admissible(const SimTK::State& s) const {
   const ClothGuts& g = cloth_guts(*this);
   return model().admissible(g.x(s), posed_obstacles(s), g.self_candidates(s));
+}
+
+const SelfContactCandidateCache* ClothSubsystem::self_candidate_cache(const SimTK::State& s) const {
+  return cloth_guts(*this).self_cache(s);
 }
 
 const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {

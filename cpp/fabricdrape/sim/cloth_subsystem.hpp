@@ -54,6 +54,9 @@ class ClothSubsystem : public SimTK::ForceSubsystem {
   std::vector<PosedObstacle> posed_obstacles(const SimTK::State& state) const;
   /// No node inside an obstacle's contact offset and x finite; `state` at Velocity.
   bool admissible(const SimTK::State& state) const;
+  /// The self-contact Verlet candidates kept with `state`, made valid at its positions
+  /// (rebuilt if needed); null without self-collision or with non-finite positions.
+  const SelfContactCandidateCache* self_candidate_cache(const SimTK::State& state) const;
   /// Total force on the nodes (3 #V, N); `state` realized to Dynamics.
   const Eigen::VectorXd& forces(const SimTK::State& state) const;
   /// K = dF/dx, C = dF/dv as triplets (ClothModel::jacobians, exact or the Newton

@@ -340,3 +340,53 @@ TEST(ContactBarrier, ParametersFromFabricAndBadInput) {
   q.kappa_1_s2 = 100.0;
   EXPECT_EQ(ContactBarrier(Eigen::VectorXd::Constant(1, 1e-5), {}, q).kappa_1_s2(), 100.0);
 }
+
+TEST(ContactBarrier, PushOutMovesOnlyNodesBelowTheTargetGap) {
+  // A sphere of radius 0.1 m at the origin; node 0 is 2 mm inside its surface, node 1 sits
+  // at a 0.05 mm gap, node 2 is 5 cm away. Target gap 0.1 mm: nodes 0 and 1 end at
+  // |x| = r + thickness + target exactly (the sphere's SDF is exact), node 2 is untouched.
+  const PosedObstacle ball(Sphere{0.1}, Pose{});
+  const ContactBarrier B(Eigen::VectorXd::Constant(3, 1e-5), {ball});
+  const double target = 1e-4;
+  Eigen::VectorXd x(9);
+  x << 0, 0.098, 0,  0.1 + kT + 0.5e-4, 0, 0,  0, 0, -0.15;
+  const Eigen::VectorXd x0 = x;
+  EXPECT_EQ(B.push_out(x, target), 2);
+  EXPECT_NEAR(x.segment<3>(0).norm(), 0.1 + kT + target, 1e-12);
+  EXPECT_NEAR(x.segment<3>(3).norm(), 0.1 + kT + target, 1e-12);
+  EXPECT_NEAR(x[0], 0.0, 1e-15);  // along the normal: direction kept
+  EXPECT_EQ(x.segment<3>(6), x0.segment<3>(6));
+  EXPECT_TRUE(B.admissible(x));
+  EXPECT_EQ(B.push_out(x, target), 0);  // already there
+  EXPECT_THROW(B.push_out(x, 0.0), InvalidInput);
+  EXPECT_THROW(B.push_out(x, std::nan("")), InvalidInput);
+}
+
+TEST(ContactBarrier, ApproachFractionsKeepTheStatedPartOfTheGap) {
+  // Floor y = 0. Node 0 at gap g = 0.4 mm moves 1 mm straight down: keeping 20 % of g
+  // allows 0.8 g / 1 mm = 0.32 of the move. Node 1 moves down by less than 80 % of its gap
+  // (1). Node 2 moves up (1). Node 3 is 5 cm up, out of reach of a 1 mm move (1). Node 4
+  // approaches at 45 degrees: only the normal part counts, 0.8 g / (1 mm cos 45).
+  const PosedObstacle floor(Plane{}, Pose{});
+  const ContactBarrier B(Eigen::VectorXd::Constant(5, 1e-5), {floor});
+  const double g = 0.4e-3;
+  Eigen::VectorXd x(15), dx(15);
+  x << 0, kT + g, 0,  0.1, kT + g, 0,  0.2, kT + g, 0,  0.3, 0.05, 0,  0.4, kT + g, 0;
+  const double c = std::sqrt(0.5);
+  dx << 0, -1e-3, 0,  0, -0.7 * g, 0,  0, 1e-3, 0,  0, -1e-3, 0,  c * 1e-3, -c * 1e-3, 0;
+  const Eigen::VectorXd a = B.approach_fractions(x, dx, 0.2);
+  ASSERT_EQ(a.size(), 5);
+  EXPECT_NEAR(a[0], 0.32, 1e-12);
+  EXPECT_EQ(a[1], 1.0);
+  EXPECT_EQ(a[2], 1.0);
+  EXPECT_EQ(a[3], 1.0);
+  EXPECT_NEAR(a[4], 0.8 * g / (c * 1e-3), 1e-12);
+  // A degenerate zero move and a node already at gap 0 (nothing to keep) give 1.
+  Eigen::VectorXd x1 = x;
+  x1[1] = kT;
+  EXPECT_EQ(B.approach_fractions(x1, Eigen::VectorXd::Zero(15), 0.2).minCoeff(), 1.0);
+  EXPECT_EQ(B.approach_fractions(x1, dx, 0.2)[0], 1.0);
+  EXPECT_THROW(B.approach_fractions(x, dx, 1.0), InvalidInput);
+  EXPECT_THROW(B.approach_fractions(x, dx, 0.0), InvalidInput);
+  EXPECT_THROW(B.approach_fractions(x, Eigen::VectorXd::Zero(14), 0.2), InvalidInput);
+}

@@ -5,6 +5,8 @@
 // gravity against an independent count of its active pairs, and timings at 50 x 50.
 #include "fabricdrape/contact/self_contact.hpp"
 
+#include "fabricdrape/collision/ccd.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -448,4 +450,42 @@ TEST(SelfContact, CachedCandidatesGiveTheSameBarrierUntilRebuilt) {
   EXPECT_EQ(cache.rebuilds, 2);
   cache.margin_m = -1;
   EXPECT_THROW(B.update_candidates(far, cache), InvalidInput);
+}
+
+TEST(SelfContact, CcdOverCachedCandidatesEqualsTheBroadPhaseCcd) {
+  // For steps whose both ends the cache covers, tracing only the Verlet candidates gives
+  // exactly the broad-phase CCD's safe fraction (the candidates hold every pair within
+  // thickness + dhat anywhere on the segment). Random steps of a crumpled sheet, some of
+  // which close pairs (t < 1), none leaving the region; covers() is false beyond it.
+  Crumpled c = crumpled(3, 0.3, 1.5e-3, 3e-4);
+  const SelfContactBarrier B(c.mesh, c.mass);
+  SelfContactCandidateCache cache;
+  cache.margin_m = 3e-3;
+  B.update_candidates(c.x, cache);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  int limited = 0, compared = 0;
+  for (int k = 0; k < 30; ++k) {
+    Eigen::VectorXd x0 = c.x, x1 = c.x;
+    for (Eigen::Index i = 0; i < x0.size(); ++i) {
+      if (k % 2) x0[i] += 0.02 * 0.5 * cache.margin_m * U(rng);
+      x1[i] += 0.99 * 0.5 * cache.margin_m * U(rng);
+    }
+    if (!B.admissible(x0)) continue;
+    ASSERT_TRUE(covers(cache, x0) && covers(cache, x1));
+    const double t_full = max_safe_fraction(c.mesh, x0, x1, B.thickness_m());
+    const double t_cand = max_safe_fraction(c.mesh, x0, x1, B.thickness_m(),
+                                            cache.candidates.point_triangle,
+                                            cache.candidates.edge_edge);
+    EXPECT_EQ(t_cand, t_full);
+    ++compared;
+    if (t_full < 1.0) ++limited;
+  }
+  EXPECT_GE(compared, 20);
+  EXPECT_GE(limited, 3);  // the comparison covers steps the CCD does shorten
+  Eigen::VectorXd out = c.x;
+  out[0] += cache.margin_m;
+  EXPECT_FALSE(covers(cache, out));
+  EXPECT_THROW(max_safe_fraction(c.mesh, c.x, c.x, B.thickness_m(), {{c.mesh.num_nodes(), 0}}, {}),
+               InvalidInput);
 }
