@@ -9,6 +9,7 @@
 #include "fabricdrape/collision/primitive_distance.hpp"
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/common/small_matrix.hpp"
+#include "fabricdrape/contact/distance2_barrier.hpp"
 
 namespace fabricdrape {
 namespace {
@@ -157,14 +158,12 @@ bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>
   Vector12d gd2, gB;
   Matrix12d Hd2, HB;
   SelfContactPair p;
-  // Barrier of the squared distance: B(d2) = b(sqrt(d2) - th), with
-  // B' = b'(g) / (2d),  B'' = b''(g) / (4 d^2) - b'(g) / (4 d^3)  (chain rule).
+  // Barrier of the squared distance B(d2) = b(sqrt(d2) - th) (distance2_barrier.hpp).
   const auto barrier_of_d2 = [&](double d2, double& B, double& B1, double& B2) {
-    const double d = std::sqrt(d2), g = d - th;
-    B = ipc_barrier(g, dhat);
-    const double b1 = ipc_barrier_d1(g, dhat), b2 = ipc_barrier_d2(g, dhat);
-    B1 = b1 / (2.0 * d);
-    B2 = b2 / (4.0 * d2) - b1 / (4.0 * d2 * d);
+    const Distance2Barrier r = ipc_barrier_of_distance2(d2, th, dhat);
+    B = r.value_m2;
+    B1 = r.d1;
+    B2 = r.d2_1_m2;
   };
   for (const auto& pt : c.point_triangle) {
     const int v = pt[0], tri = pt[1];

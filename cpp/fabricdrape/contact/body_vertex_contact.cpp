@@ -1,0 +1,263 @@
+#include "fabricdrape/contact/body_vertex_contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "fabricdrape/collision/primitive_distance.hpp"
+#include "fabricdrape/common/error.hpp"
+#include "fabricdrape/common/small_matrix.hpp"
+#include "fabricdrape/contact/distance2_barrier.hpp"
+
+namespace fabricdrape {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string num(double x) { return format_number(x); }
+
+using Vector9d = Eigen::Matrix<double, 9, 1>;
+using Matrix9d = Eigen::Matrix<double, 9, 9>;
+
+}  // namespace
+
+BodyVertexContact::BodyVertexContact(const ClothMesh& mesh, Eigen::VectorXd node_mass_kg,
+                                     Points points_W_m, BodyVertexContactParameters params)
+    : F_(mesh.triangles()),
+      mass_(std::move(node_mass_kg)),
+      points_(std::move(points_W_m)),
+      params_(params) {
+  ViolationList vl("BodyVertexContact");
+  if (mass_.size() != mesh.num_nodes())
+    vl.add("node_mass_kg", "size " + std::to_string(mass_.size()),
+           "must have one mass per node (" + std::to_string(mesh.num_nodes()) + ")");
+  // The rest-gap fraction and gravity only derive the default kappa; the defaults are valid.
+  check_barrier_inputs(vl, mass_, params_.dhat_m, params_.thickness_m, kDefaultRestGapFraction,
+                       kStandardGravity_m_s2, params_.kappa_1_s2);
+  int bad = 0;
+  for (Eigen::Index i = 0; i < points_.rows(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(points_(i, k)) && bad++ < 10)
+        vl.add("points_W_m(" + std::to_string(i) + ", " + std::to_string(k) + ")",
+               num(points_(i, k)) + " m", "must be finite (m)");
+  if (bad > 10)  // keep the message readable: the first ten, then a count
+    vl.add("points_W_m", std::to_string(bad - 10) + " more bad entries",
+           "every coordinate must be finite (m)");
+  vl.throw_if_any();
+  kappa_ = params_.kappa_1_s2 ? *params_.kappa_1_s2
+                              : kappa_for_rest_gap(params_.dhat_m, kDefaultRestGapFraction,
+                                                   kStandardGravity_m_s2);
+  weight_.resize(F_.rows());
+  for (Eigen::Index f = 0; f < F_.rows(); ++f)
+    weight_[f] = (mass_[F_(f, 0)] + mass_[F_(f, 1)] + mass_[F_(f, 2)]) / 3.0;
+  // The points are fixed: their (degenerate) boxes are built once.
+  point_boxes_.resize(points_.rows());
+  for (Eigen::Index i = 0; i < points_.rows(); ++i)
+    point_boxes_[i].extend(points_.row(i).transpose());
+}
+
+void BodyVertexContact::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  if (x.size() != 3 * mass_.size())
+    throw InvalidInput("BodyVertexContact",
+                       {{"x", "size " + std::to_string(x.size()),
+                         "must have size 3 * #V = " + std::to_string(3 * mass_.size())}});
+}
+
+void BodyVertexContact::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   BodyVertexCandidates& out) const {
+  check_size(x);
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    if (!std::isfinite(x[i]))
+      throw InvalidInput("BodyVertexContact::candidates",
+                         {{"x[" + std::to_string(i) + "]", num(x[i]), "must be finite (m)"}});
+  out.clear();
+  if (point_boxes_.empty()) return;
+  // A point within distance r of a triangle lies in the triangle's box inflated by r (the
+  // box gap is at most the Euclidean distance).
+  const double r = params_.thickness_m + params_.dhat_m;
+  const int nf = static_cast<int>(F_.rows());
+  std::vector<Aabb> fb(nf);
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) fb[f].extend(x.segment<3>(3 * F_(f, k)));
+    fb[f].inflate(r);
+  }
+  std::vector<std::pair<int, int>> pairs;
+  overlapping_box_pairs(point_boxes_, fb, pairs);
+  out.reserve(pairs.size());
+  for (const auto& [p, f] : pairs) out.push_back({p, f});
+}
+
+template <class Fn>
+bool BodyVertexContact::for_each_active(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                        const BodyVertexCandidates& c, bool want_grad,
+                                        bool want_hess, bool throw_on_bad, Fn&& f) const {
+  const double dhat = params_.dhat_m, th = params_.thickness_m;
+  const double reach2 = (th + dhat) * (th + dhat);
+  const auto bad = [&](const BodyVertexPair& p) {
+    if (!throw_on_bad) return false;
+    throw SimulationError(
+        "BodyVertexContact: inadmissible state, body point " + std::to_string(p.point) +
+        " and cloth triangle " + std::to_string(p.triangle) + " (" +
+        std::to_string(F_(p.triangle, 0)) + "-" + std::to_string(F_(p.triangle, 1)) + "-" +
+        std::to_string(F_(p.triangle, 2)) + ") have gap " + num(p.gap_m) + " m (distance " +
+        num(p.distance_m) + " m, thickness " + num(th) +
+        " m; must be > 0); check admissible() before evaluating");
+  };
+  Vector12d gd2, gB = Vector12d::Zero();
+  Matrix12d Hd2, HB = Matrix12d::Zero();
+  BodyVertexPair p;
+  for (const auto& pt : c) {
+    p.point = pt[0];
+    p.triangle = pt[1];
+    const Eigen::Vector3d P = points_.row(p.point).transpose();
+    const Eigen::Vector3d A = x.segment<3>(3 * F_(p.triangle, 0)),
+                          B = x.segment<3>(3 * F_(p.triangle, 1)),
+                          C = x.segment<3>(3 * F_(p.triangle, 2));
+    const PointTriangleDistanceType type = point_triangle_distance_type(P, A, B, C);
+    const double d2 = point_triangle_distance2(P, A, B, C, type);
+    if (!(d2 < reach2)) {
+      if (std::isnan(d2)) {
+        p.distance_m = p.gap_m = d2;
+        if (!bad(p)) return false;
+      }
+      continue;
+    }
+    p.type = static_cast<int>(type);
+    p.distance_m = std::sqrt(d2);
+    p.gap_m = p.distance_m - th;
+    if (!(p.gap_m > 0)) {
+      if (!bad(p)) return false;
+      continue;
+    }
+    p.weight_kg = weight_[p.triangle];
+    const double s = kappa_ * p.weight_kg;
+    p.normal_force_N = -s * ipc_barrier_d1(p.gap_m, dhat);
+    if (want_grad || want_hess)
+      point_triangle_distance2(P, A, B, C, type, &gd2, want_hess ? &Hd2 : nullptr);
+    const Distance2Barrier Bd = ipc_barrier_of_distance2(d2, th, dhat);
+    if (want_grad) gB = s * Bd.d1 * gd2;
+    if (want_hess) HB = s * (Bd.d2_1_m2 * gd2 * gd2.transpose() + Bd.d1 * Hd2);
+    f(p, s * Bd.value_m2, gB, HB);
+  }
+  return true;
+}
+
+double BodyVertexContact::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_size(x);
+  if (!x.allFinite()) return kInf;
+  BodyVertexCandidates c;
+  candidates(x, c);
+  return value(x, c);
+}
+
+double BodyVertexContact::value(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                const BodyVertexCandidates& c) const {
+  check_size(x);
+  if (!x.allFinite()) return kInf;
+  double E = 0.0;
+  const bool ok = for_each_active(
+      x, c, false, false, false,
+      [&](const BodyVertexPair&, double e, const Vector12d&, const Matrix12d&) { E += e; });
+  return ok ? E : kInf;
+}
+
+void BodyVertexContact::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     Eigen::Ref<Eigen::VectorXd> grad) const {
+  BodyVertexCandidates c;
+  candidates(x, c);
+  add_gradient(x, c, grad);
+}
+
+void BodyVertexContact::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const BodyVertexCandidates& c,
+                                     Eigen::Ref<Eigen::VectorXd> grad) const {
+  check_size(x);
+  if (grad.size() != x.size())
+    throw InvalidInput("BodyVertexContact::add_gradient",
+                       {{"grad", "size " + std::to_string(grad.size()),
+                         "must have the size of x (" + std::to_string(x.size()) + ")"}});
+  for_each_active(x, c, true, false, true,
+                  [&](const BodyVertexPair& p, double, const Vector12d& g, const Matrix12d&) {
+                    for (int k = 0; k < 3; ++k)
+                      grad.segment<3>(3 * F_(p.triangle, k)) += g.segment<3>(3 + 3 * k);
+                  });
+}
+
+void BodyVertexContact::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
+                                    bool project_psd) const {
+  BodyVertexCandidates c;
+  candidates(x, c);
+  add_hessian(x, c, hess, project_psd);
+}
+
+void BodyVertexContact::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                    const BodyVertexCandidates& c, Triplets& hess,
+                                    bool project_psd) const {
+  check_size(x);
+  for_each_active(
+      x, c, false, true, true,
+      [&](const BodyVertexPair& p, double, const Vector12d&, const Matrix12d& H12) {
+        // The point is fixed: only the triangle-node block is a Hessian of E(x).
+        const Matrix9d H0 = H12.bottomRightCorner<9, 9>();
+        const Matrix9d H = project_psd ? fabricdrape::project_psd<9>(H0) : H0;
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) {
+            const auto blk = H.block<3, 3>(3 * a, 3 * b);
+            if (blk.isZero(0.0)) continue;  // e.g. point-vertex pairs touch one node only
+            const int ra = 3 * F_(p.triangle, a), cb = 3 * F_(p.triangle, b);
+            for (int i = 0; i < 3; ++i)
+              for (int j = 0; j < 3; ++j) hess.emplace_back(ra + i, cb + j, blk(i, j));
+          }
+      });
+}
+
+void BodyVertexContact::active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     std::vector<BodyVertexPair>& out) const {
+  out.clear();
+  BodyVertexCandidates c;
+  candidates(x, c);
+  for_each_active(x, c, false, false, true,
+                  [&](const BodyVertexPair& p, double, const Vector12d&, const Matrix12d&) {
+                    out.push_back(p);
+                  });
+}
+
+bool BodyVertexContact::admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_size(x);
+  if (!x.allFinite()) return false;
+  BodyVertexCandidates c;
+  candidates(x, c);
+  return for_each_active(x, c, false, false, false,
+                         [](const BodyVertexPair&, double, const Vector12d&, const Matrix12d&) {});
+}
+
+double BodyVertexContact::min_gap_m(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  check_size(x);
+  if (!x.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  BodyVertexCandidates c;
+  candidates(x, c);
+  const double th = params_.thickness_m, reach = th + params_.dhat_m;
+  double g = kInf;
+  for (const auto& pt : c) {
+    const int f = pt[1];
+    const double d = std::sqrt(point_triangle_distance2(
+        points_.row(pt[0]).transpose(), x.segment<3>(3 * F_(f, 0)), x.segment<3>(3 * F_(f, 1)),
+        x.segment<3>(3 * F_(f, 2))));
+    if (d < reach) g = std::min(g, d - th);
+  }
+  return g;
+}
+
+BodyVertexContact::Points BodyVertexContact::point_forces_N(
+    const Eigen::Ref<const Eigen::VectorXd>& x) const {
+  BodyVertexCandidates c;
+  candidates(x, c);
+  Points F = Points::Zero(points_.rows(), 3);
+  for_each_active(x, c, true, false, true,
+                  [&](const BodyVertexPair& p, double, const Vector12d& g, const Matrix12d&) {
+                    F.row(p.point) -= g.head<3>().transpose();
+                  });
+  return F;
+}
+
+}  // namespace fabricdrape
