@@ -50,10 +50,50 @@ BodyVertexContact::BodyVertexContact(const ClothMesh& mesh, Eigen::VectorXd node
   weight_.resize(F_.rows());
   for (Eigen::Index f = 0; f < F_.rows(); ++f)
     weight_[f] = (mass_[F_(f, 0)] + mass_[F_(f, 1)] + mass_[F_(f, 2)]) / 3.0;
-  // The points are fixed: their (degenerate) boxes are built once.
-  point_boxes_.resize(points_.rows());
-  for (Eigen::Index i = 0; i < points_.rows(); ++i)
-    point_boxes_[i].extend(points_.row(i).transpose());
+  build_grid();
+}
+
+void BodyVertexContact::build_grid() {
+  const int np = num_points();
+  if (np == 0) return;
+  grid_lo_ = points_.colwise().minCoeff().transpose();
+  const Eigen::Vector3d ext = points_.colwise().maxCoeff().transpose() - grid_lo_;
+  // Cell edge: the edge of a cube holding one point on average in the points' box (each
+  // side padded by the barrier's reach so flat or collinear point sets get a volume), then
+  // enlarged until there are at most 2 P cells; never below the reach, so a cloth triangle
+  // meets few empty cells.
+  const double reach = params_.thickness_m + params_.dhat_m;
+  const Eigen::Vector3d padded = ext.array() + reach;
+  double h = std::max(std::cbrt(padded.prod() / np), reach);
+  const auto cells = [&](double c) {
+    double n = 1.0;
+    for (int k = 0; k < 3; ++k) n *= std::floor(ext[k] / c) + 1.0;
+    return n;
+  };
+  while (cells(h) > 2.0 * np + 8.0) h *= 1.25;
+  cell_m_ = h;
+  for (int k = 0; k < 3; ++k) dims_[k] = static_cast<int>(std::floor(ext[k] / h)) + 1;
+  const size_t nc = static_cast<size_t>(dims_[0]) * dims_[1] * dims_[2];
+  // Counting sort of the points by cell.
+  std::vector<int> cell_of(np);
+  cell_start_.assign(nc + 1, 0);
+  for (int j = 0; j < np; ++j) {
+    int c[3];
+    for (int k = 0; k < 3; ++k)
+      c[k] = std::min(dims_[k] - 1,
+                      static_cast<int>(std::floor((points_(j, k) - grid_lo_[k]) / h)));
+    cell_of[j] = (c[2] * dims_[1] + c[1]) * dims_[0] + c[0];
+    ++cell_start_[cell_of[j] + 1];
+  }
+  for (size_t c = 0; c < nc; ++c) cell_start_[c + 1] += cell_start_[c];
+  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
+  cell_point_.resize(np);
+  cell_xyz_.resize(3 * static_cast<size_t>(np));
+  for (int j = 0; j < np; ++j) {
+    const int at = fill[cell_of[j]]++;
+    cell_point_[at] = j;
+    for (int k = 0; k < 3; ++k) cell_xyz_[3 * static_cast<size_t>(at) + k] = points_(j, k);
+  }
 }
 
 void BodyVertexContact::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) const {
@@ -71,20 +111,38 @@ void BodyVertexContact::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
       throw InvalidInput("BodyVertexContact::candidates",
                          {{"x[" + std::to_string(i) + "]", num(x[i]), "must be finite (m)"}});
   out.clear();
-  if (point_boxes_.empty()) return;
+  if (num_points() == 0) return;
   // A point within distance r of a triangle lies in the triangle's box inflated by r (the
   // box gap is at most the Euclidean distance).
   const double r = params_.thickness_m + params_.dhat_m;
   const int nf = static_cast<int>(F_.rows());
-  std::vector<Aabb> fb(nf);
   for (int f = 0; f < nf; ++f) {
-    for (int k = 0; k < 3; ++k) fb[f].extend(x.segment<3>(3 * F_(f, k)));
-    fb[f].inflate(r);
+    const Eigen::Vector3d a = x.segment<3>(3 * F_(f, 0)), b = x.segment<3>(3 * F_(f, 1)),
+                          c = x.segment<3>(3 * F_(f, 2));
+    const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c).array() - r;
+    const Eigen::Vector3d hi = a.cwiseMax(b).cwiseMax(c).array() + r;
+    int i0[3], i1[3];
+    bool outside = false;
+    for (int k = 0; k < 3; ++k) {
+      const double l = std::floor((lo[k] - grid_lo_[k]) / cell_m_);
+      const double u = std::floor((hi[k] - grid_lo_[k]) / cell_m_);
+      if (u < 0 || l > dims_[k] - 1) outside = true;  // the box misses the grid
+      i0[k] = static_cast<int>(std::max(l, 0.0));
+      i1[k] = static_cast<int>(std::min(u, static_cast<double>(dims_[k] - 1)));
+    }
+    if (outside) continue;
+    for (int kz = i0[2]; kz <= i1[2]; ++kz)
+      for (int ky = i0[1]; ky <= i1[1]; ++ky)
+        for (int kx = i0[0]; kx <= i1[0]; ++kx) {
+          const int cell = (kz * dims_[1] + ky) * dims_[0] + kx;
+          for (int at = cell_start_[cell]; at < cell_start_[cell + 1]; ++at) {
+            const double* p = &cell_xyz_[3 * static_cast<size_t>(at)];
+            if (p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] &&
+                p[2] >= lo[2] && p[2] <= hi[2])
+              out.push_back({cell_point_[at], f});
+          }
+        }
   }
-  std::vector<std::pair<int, int>> pairs;
-  overlapping_box_pairs(point_boxes_, fb, pairs);
-  out.reserve(pairs.size());
-  for (const auto& [p, f] : pairs) out.push_back({p, f});
 }
 
 template <class Fn>

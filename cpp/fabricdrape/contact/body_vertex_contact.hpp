@@ -38,7 +38,10 @@
 // which this term does not see; keep states intersection-free by CCD or small steps. Body
 // EDGES against cloth edges (Li et al. 2020's edge-edge pairs) are not included: a sharp
 // body edge can still cut between cloth nodes and body vertices; cloth nodes against body
-// triangles are ContactBarrier's job (signed distance).
+// triangles are ContactBarrier's job (signed distance). Cost (test_body_vertex_contact.cpp,
+// 20,000 points under a 50 x 50 node cloth, 7,203 active pairs, 2-core machine): grid build
+// 1.3 ms, broad phase 1.2 ms, value 0.8 ms, gradient 1.3 ms, Hessian 3.9 ms, 30 ms with the
+// per-pair 9 x 9 eigen-clamping PSD projection (about 3.6 us a pair), which dominates.
 #pragma once
 
 #include <Eigen/Core>
@@ -48,7 +51,6 @@
 #include <vector>
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
-#include "fabricdrape/collision/box_broad_phase.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
 #include "fabricdrape/energy/energy_term.hpp"
 
@@ -117,9 +119,11 @@ class BodyVertexContact : public EnergyTerm {
   void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, const BodyVertexCandidates& c,
                    Triplets& hess, bool project_psd) const;
 
-  /// Broad phase at x (3 #V, m, finite, else InvalidInput naming the first bad entry):
-  /// CGAL box intersection (box_broad_phase.hpp) of the points against the triangles' boxes
-  /// inflated by thickness + dhat. `out` is cleared first.
+  /// Broad phase at x (3 #V, m, finite, else InvalidInput naming the first bad entry): every
+  /// point inside a triangle's box inflated by thickness + dhat, found through a uniform grid
+  /// of the fixed points built once at construction (no O(P #F) loop; the grid is cheaper
+  /// per evaluation than re-sorting all boxes with box_broad_phase.hpp, since only the
+  /// triangles move). `out` is cleared first; ordered by triangle.
   void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, BodyVertexCandidates& out) const;
   /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).
   void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -145,6 +149,7 @@ class BodyVertexContact : public EnergyTerm {
 
  private:
   void check_size(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  void build_grid();  // fills the grid members from points_ (constructor only)
   // Calls f(pair, energy, grad12, hess12) for every active pair of `c` (the 12-vectors in
   // the order point, t0, t1, t2; filled when requested). At an inadmissible pair: throws
   // SimulationError if `throw_on_bad`, else returns false at once.
@@ -156,7 +161,15 @@ class BodyVertexContact : public EnergyTerm {
   Eigen::VectorXd mass_;
   Eigen::VectorXd weight_;
   Points points_;
-  std::vector<Aabb> point_boxes_;  // degenerate boxes of the points, built once
+  // Uniform grid of the points (built once): cell (i, j, k) spans grid_lo_ + [i, i+1) cell_m_
+  // etc.; the points of cell c are cell_xyz_[3 cell_start_[c] ...] (coordinates copied in
+  // cell order for locality) with indices cell_point_[cell_start_[c] ...].
+  Eigen::Vector3d grid_lo_ = Eigen::Vector3d::Zero();
+  double cell_m_ = 1.0;
+  std::array<int, 3> dims_{{0, 0, 0}};
+  std::vector<int> cell_start_;
+  std::vector<int> cell_point_;
+  std::vector<double> cell_xyz_;
   BodyVertexContactParameters params_;
   double kappa_ = 0.0;
 };

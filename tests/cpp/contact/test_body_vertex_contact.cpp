@@ -620,8 +620,11 @@ TEST(BodyVertexContact, TimingTwentyThousandPointsFiftyByFifty) {
   Points pts(20000, 3);
   for (int j = 0; j < pts.rows(); ++j)
     pts.row(j) << U(rng), -(prm.thickness_m + Ug(rng) * prm.dhat_m), U(rng);
-  const BodyVertexContact B(mesh, mesh.lumped_masses_kg({kRho}), pts, prm);
   using Clock = std::chrono::steady_clock;
+  const Eigen::VectorXd mass = mesh.lumped_masses_kg({kRho});
+  const auto tc0 = Clock::now();
+  const BodyVertexContact B(mesh, mass, pts, prm);  // builds the point grid
+  const double t_build = std::chrono::duration<double, std::milli>(Clock::now() - tc0).count();
   const auto best_ms = [&](auto&& fn) {
     double best = 1e300;
     for (int r = 0; r < 5; ++r) {
@@ -642,12 +645,18 @@ TEST(BodyVertexContact, TimingTwentyThousandPointsFiftyByFifty) {
     t.clear();
     B.add_hessian(x, c, t, true);
   });
+  const double t_hess_raw = best_ms([&] {
+    t.clear();
+    B.add_hessian(x, c, t, false);
+  });
   std::vector<BodyVertexPair> pairs;
   B.active_pairs(x, pairs);
   EXPECT_TRUE(B.admissible(x));
   EXPECT_GT(pairs.size(), 5000u);
   EXPECT_GT(E, 0.0);
   std::printf("[ measured ] 20000 points x %d triangles: %zu candidates, %zu active pairs; "
-              "broad phase %.2f ms, value %.2f ms, gradient %.2f ms, Hessian (PSD) %.2f ms\n",
-              mesh.num_triangles(), c.size(), pairs.size(), t_bp, t_val, t_grad, t_hess);
+              "construction (grid) %.2f ms, broad phase %.2f ms, value %.2f ms, gradient "
+              "%.2f ms, Hessian %.2f ms (%.2f ms without PSD projection)\n",
+              mesh.num_triangles(), c.size(), pairs.size(), t_build, t_bp, t_val, t_grad,
+              t_hess, t_hess_raw);
 }
