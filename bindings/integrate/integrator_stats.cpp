@@ -24,8 +24,6 @@ void define_integrator_stats(py::module_& m) {
                     &IntegratorStats::nonlinear_convergence_failures)
       .def_readonly("error_test_failures", &IntegratorStats::error_test_failures)
       .def_readonly("inadmissible_iterates", &IntegratorStats::inadmissible_iterates)
-      .def_readonly("projected_iterates", &IntegratorStats::projected_iterates)
-      .def_readonly("limited_updates", &IntegratorStats::limited_updates)
       .def_readonly("last_step_s", &IntegratorStats::last_step_s)
       .def_readonly("current_time_s", &IntegratorStats::current_time_s)
       .def_readonly("forces_time_s", &IntegratorStats::forces_time_s)

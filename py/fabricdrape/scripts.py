@@ -54,6 +54,10 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
     p.add_argument("--no-self-collision", action="store_true",
                    help="let the cloth pass through itself (default: self-collision on, "
                         "with continuous collision detection of every step)")
+    p.add_argument("--body-vertex-contact", action="store_true",
+                   help="also keep mesh-body vertices out of the cloth's triangles, so a body "
+                        "cannot poke through a coarse cloth between its nodes (experimental, "
+                        "off by default: frictionless and undamped, see docs/engine.md)")
     p.add_argument("--no-render", action="store_true", help="skip final.png / anim.gif")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -127,7 +131,8 @@ def fabric_from(args: argparse.Namespace):
 def engine_from(args: argparse.Namespace) -> EngineOptions:
     return EngineOptions(integrator=args.integrator, euler_step_s=args.euler_step,
                          rtol=args.rtol, friction=args.friction, thickness_m=args.thickness,
-                         self_collision=not args.no_self_collision)
+                         self_collision=not args.no_self_collision,
+                         body_vertex_contact=args.body_vertex_contact)
 
 
 def out_dir(args: argparse.Namespace, scene: str) -> Path:

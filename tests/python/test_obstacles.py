@@ -17,7 +17,7 @@ import pytest
 import fabricdrape
 from fabricdrape import _core, fabrics, obstacles
 from fabricdrape.body import Body
-from fabricdrape.drape import DrapeScene, Run, run
+from fabricdrape.drape import DrapeScene, EngineOptions, Run, run
 from fabricdrape.geometry import icosphere
 
 
@@ -74,3 +74,32 @@ def test_cloth_drops_onto_a_mesh_sphere_body_and_rests_on_top(tmp_path):
     # it wrapped: the corners hang well below the top
     assert res.V[:, 1].min() < top_y - 0.03
     assert wall < 60.0
+
+
+def test_body_vertex_contact_option_reaches_the_model(tmp_path):
+    """EngineOptions.body_vertex_contact switches the mesh-body vertex barrier on: a spike's
+    apex 0.25 mm (half the vertex barrier's support) beyond the contact offset under the
+    interior of a coarse cloth triangle, with every cloth node far from the body, gives a
+    positive contact energy with the option and exactly 0 without it."""
+    h = 0.05
+    V = np.array([[-0.02, 0, -0.02], [0.02, 0, -0.02], [0.02, 0, 0.02], [-0.02, 0, 0.02],
+                  [0.0, h, 0.0]])
+    F = np.array([[0, 1, 2], [0, 2, 3], [0, 4, 1], [1, 4, 2], [2, 4, 3], [3, 4, 0]])
+    path = tmp_path / "spike.obj"
+    _core.write_mesh(str(path), V, F)
+    body = fabricdrape.load_body(path, units="m")
+    centre = np.array([-0.15, 0.0, -0.02])  # under a triangle's interior, >= 2 cm from its edges
+    ob = obstacles.mesh_body(body, center_m=tuple(centre))
+    apex = body.vertices[np.argmax(body.vertices[:, 1])] + centre
+    mesh = _core.make_rectangle(0.4, 0.4, 3, 3, 0.0)
+    energies = {}
+    for on in (False, True):
+        start = np.asarray(_core.horizontal_sheet(mesh.pattern_uv_m, apex[1] + 0.1))
+        r = Run(DrapeScene("spike", fabrics.get("cotton"), mesh, start, [ob]),
+                EngineOptions(body_vertex_contact=on, self_collision=False))
+        offset = r.model.contact_parameters.thickness_m
+        x = np.asarray(_core.horizontal_sheet(mesh.pattern_uv_m, apex[1] + offset + 0.25e-3))
+        posed = [_core.PosedObstacle(ob.shape, ob.pose)]
+        energies[on] = r.model.energies(x.reshape(-1), posed).contact_J
+    assert energies[False] == 0.0
+    assert energies[True] > 0.0

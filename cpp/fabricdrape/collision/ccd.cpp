@@ -127,6 +127,25 @@ double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd
 
 }  // namespace
 
+double point_triangle_safe_fraction(const Vector12d& x0, const Vector12d& dx,
+                                    double min_separation_m, const CcdOptions& options) {
+  if (!x0.allFinite() || !dx.allFinite() || !(min_separation_m >= 0) ||
+      !(options.conservative_rescaling > 0 && options.conservative_rescaling < 1) ||
+      options.max_iterations < 1)
+    throw InvalidInput("point_triangle_safe_fraction",
+                       {{"x0_m, dx_m, min_separation_m, options", "non-finite or out of range",
+                         "must be finite, min_separation_m >= 0, rescaling in (0, 1), "
+                         "max_iterations >= 1"}});
+  const double d0 = std::sqrt(point_triangle_distance2(x0.segment<3>(0), x0.segment<3>(3),
+                                                       x0.segment<3>(6), x0.segment<3>(9)));
+  if (!(d0 > min_separation_m))
+    throw SimulationError("point_triangle_safe_fraction: the start distance " +
+                          format_number(d0) + " m is <= min_separation_m = " +
+                          format_number(min_separation_m) + " m");
+  return std::min(1.0, additive_ccd(x0, dx, false, min_separation_m, 1.0,
+                                    options.conservative_rescaling, options.max_iterations));
+}
+
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                          const CcdOptions& options) {

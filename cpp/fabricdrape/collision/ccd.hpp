@@ -50,6 +50,15 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                          const CcdOptions& options = {});
 
+/// Additive CCD of one point-triangle pair moving linearly from (p0, t0, t1, t2) by
+/// displacements (dp, dt0, dt1, dt2) (12-vectors in that order, m): the largest fraction in
+/// (0, 1] of the step along which the pair stays farther than min_separation_m apart and
+/// closes at most to conservative_rescaling of its gap; 1 when safe. Requires the start
+/// distance > min_separation_m (else SimulationError) and finite inputs (else InvalidInput).
+double point_triangle_safe_fraction(const Eigen::Matrix<double, 12, 1>& x0_m,
+                                    const Eigen::Matrix<double, 12, 1>& dx_m,
+                                    double min_separation_m, const CcdOptions& options = {});
+
 /// The same over given candidate pairs only, without a broad phase: `point_triangle` holds
 /// (node, triangle) and `edge_edge` (edge a, edge b) index pairs (those of a
 /// SelfContactCandidates). The result is max_safe_fraction's whenever the candidates hold

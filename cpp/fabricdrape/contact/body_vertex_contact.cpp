@@ -1,5 +1,7 @@
 #include "fabricdrape/contact/body_vertex_contact.hpp"
 
+#include "fabricdrape/collision/ccd.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -105,22 +107,36 @@ void BodyVertexContact::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) c
 
 void BodyVertexContact::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
                                    BodyVertexCandidates& out) const {
-  check_size(x);
-  for (Eigen::Index i = 0; i < x.size(); ++i)
-    if (!std::isfinite(x[i]))
-      throw InvalidInput("BodyVertexContact::candidates",
-                         {{"x[" + std::to_string(i) + "]", num(x[i]), "must be finite (m)"}});
+  swept_candidates(x, x, out);
+}
+
+void BodyVertexContact::swept_candidates(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                         const Eigen::Ref<const Eigen::VectorXd>& x1,
+                                         BodyVertexCandidates& out) const {
+  check_size(x0);
+  check_size(x1);
+  for (const auto* x : {&x0, &x1})
+    for (Eigen::Index i = 0; i < x->size(); ++i)
+      if (!std::isfinite((*x)[i]))
+        throw InvalidInput("BodyVertexContact::candidates",
+                           {{"x[" + std::to_string(i) + "]", num((*x)[i]), "must be finite (m)"}});
   out.clear();
   if (num_points() == 0) return;
   // A point within distance r of a triangle lies in the triangle's box inflated by r (the
-  // box gap is at most the Euclidean distance).
+  // box gap is at most the Euclidean distance); over a straight step, in the hull of its
+  // boxes at both ends.
   const double r = params_.thickness_m + params_.dhat_m;
   const int nf = static_cast<int>(F_.rows());
   for (int f = 0; f < nf; ++f) {
-    const Eigen::Vector3d a = x.segment<3>(3 * F_(f, 0)), b = x.segment<3>(3 * F_(f, 1)),
-                          c = x.segment<3>(3 * F_(f, 2));
-    const Eigen::Vector3d lo = a.cwiseMin(b).cwiseMin(c).array() - r;
-    const Eigen::Vector3d hi = a.cwiseMax(b).cwiseMax(c).array() + r;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    Eigen::Vector3d hi = -lo;
+    for (const auto* x : {&x0, &x1})
+      for (int k = 0; k < 3; ++k) {
+        lo = lo.cwiseMin(Eigen::Vector3d(x->segment<3>(3 * F_(f, k))));
+        hi = hi.cwiseMax(Eigen::Vector3d(x->segment<3>(3 * F_(f, k))));
+      }
+    lo.array() -= r;
+    hi.array() += r;
     int i0[3], i1[3];
     bool outside = false;
     for (int k = 0; k < 3; ++k) {
@@ -143,6 +159,44 @@ void BodyVertexContact::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
           }
         }
   }
+}
+
+double BodyVertexContact::max_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                            const Eigen::Ref<const Eigen::VectorXd>& x1,
+                                            const Points* start) const {
+  if (start && start->rows() != points_.rows())
+    throw InvalidInput("BodyVertexContact::max_safe_fraction",
+                       {{"points_at_start_W_m", std::to_string(start->rows()) + " rows",
+                         "must have one row per point (" + std::to_string(points_.rows()) + ")"}});
+  BodyVertexCandidates c;
+  if (start) {
+    // The grid holds the end positions; a moving point is found by a box grown by its own
+    // displacement (the largest one bounds all).
+    const double grow = (points_ - *start).rowwise().norm().maxCoeff();
+    Eigen::VectorXd lo = x0, hi = x1;  // widen the cloth's swept boxes by the points' motion
+    for (Eigen::Index i = 0; i < lo.size(); ++i) {
+      const double a = std::min(x0[i], x1[i]) - grow, b = std::max(x0[i], x1[i]) + grow;
+      lo[i] = a;
+      hi[i] = b;
+    }
+    swept_candidates(lo, hi, c);
+  } else {
+    swept_candidates(x0, x1, c);
+  }
+  double t = 1.0;
+  Eigen::Matrix<double, 12, 1> y, dy;
+  for (const auto& [pt, f] : c) {
+    const Eigen::Vector3d p1 = points_.row(pt).transpose();
+    const Eigen::Vector3d p0 = start ? Eigen::Vector3d(start->row(pt).transpose()) : p1;
+    y.segment<3>(0) = p0;
+    dy.segment<3>(0) = p1 - p0;
+    for (int k = 0; k < 3; ++k) {
+      y.segment<3>(3 + 3 * k) = x0.segment<3>(3 * F_(f, k));
+      dy.segment<3>(3 + 3 * k) = x1.segment<3>(3 * F_(f, k)) - x0.segment<3>(3 * F_(f, k));
+    }
+    t = std::min(t, point_triangle_safe_fraction(y, dy, params_.thickness_m));
+  }
+  return t;
 }
 
 template <class Fn>

@@ -125,6 +125,20 @@ class BodyVertexContact : public EnergyTerm {
   /// per evaluation than re-sorting all boxes with box_broad_phase.hpp, since only the
   /// triangles move). `out` is cleared first; ordered by triangle.
   void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, BodyVertexCandidates& out) const;
+  /// Broad phase of a straight step x0 -> x1 (3 #V each, m, finite): every point inside the
+  /// hull of a triangle's boxes at x0 and x1, inflated by thickness + dhat (a superset of
+  /// the pairs that come within reach during the step).
+  void swept_candidates(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                        const Eigen::Ref<const Eigen::VectorXd>& x1, BodyVertexCandidates& out) const;
+  /// Continuous collision detection of the step x0 -> x1 of the cloth with the points moving
+  /// from `points_at_start_W_m` (P x 3, m; null: the points do not move) to points_W_m():
+  /// the largest fraction in (0, 1] along which no pair comes within the thickness, by
+  /// additive CCD (collision/ccd.hpp; a pair stops at 10 % of its gap). x0 must be
+  /// admissible (else SimulationError). The barrier alone cannot stop a body vertex that
+  /// passes through a triangle within one step (it only sees the end state).
+  double max_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                           const Eigen::Ref<const Eigen::VectorXd>& x1,
+                           const Points* points_at_start_W_m = nullptr) const;
   /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).
   void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
                     std::vector<BodyVertexPair>& out) const;

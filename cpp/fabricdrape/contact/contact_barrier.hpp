@@ -47,7 +47,8 @@ inline constexpr double kDefaultBarrierSupport_m = 1e-3;
 /// Default contact offset (cloth half thickness), m, when the Fabric gives no thickness:
 /// 0.5 mm. Woven fabrics are 0.2-1 mm thick (KES T); the offset also hides the sagitta
 /// L^2/(8 R) by which a triangle's interior dips into a convex obstacle between its nodes
-/// (1 cm edges on a 2.5 cm radius: 0.5 mm), since only nodes are in contact.
+/// (1 cm edges on a 2.5 cm radius: 0.5 mm), since only nodes are in contact with an analytic
+/// shape (a mesh body's vertices also meet the cloth's triangles: body_vertex_contact.hpp).
 inline constexpr double kDefaultContactOffset_m = 0.5e-3;
 /// Default rest gap under the node's own weight, as a fraction of dhat (see the derivation
 /// at the top of this file).
@@ -139,21 +140,6 @@ class ContactBarrier : public EnergyTerm {
   double max_penetration_m(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   /// True when x is finite and every gap is > 0.
   bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const;
-  /// Moves every node whose gap to an obstacle is below `target_gap_m` (> 0, m) along that
-  /// obstacle's outward normal to a gap of `target_gap_m` (a Newton step on the signed
-  /// distance, x += (target - gap) n, repeated until the gap is within 1 % of the target
-  /// or 4 times, and once more over all obstacles so that leaving one does not leave a node
-  /// inside another). x (3 #V, m) must be finite. Returns the number of nodes moved. Used to
-  /// give a Newton iteration an admissible starting point, never to change an accepted state.
-  int push_out(Eigen::Ref<Eigen::VectorXd> x, double target_gap_m) const;
-  /// Per node, the largest fraction a in (0, 1] of the displacement dx_i (3 #V each, m) that
-  /// keeps its gap to every obstacle at least `keep` (in (0, 1)) times today's, to first
-  /// order: gap + a n.dx_i >= keep gap. Nodes not moving towards an obstacle, or whose gap
-  /// exceeds dhat + |dx_i| (they cannot reach the barrier), get 1; a node already at gap
-  /// <= 0 gets 1 (nothing to keep). Returns #V factors.
-  Eigen::VectorXd approach_fractions(const Eigen::Ref<const Eigen::VectorXd>& x,
-                                     const Eigen::Ref<const Eigen::VectorXd>& dx,
-                                     double keep) const;
 
   /// A barrier with the same masses and parameters against other obstacles (e.g. at a new
   /// time). Throws InvalidInput like the constructor.

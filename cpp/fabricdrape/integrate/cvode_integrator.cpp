@@ -266,28 +266,6 @@ struct CvodeIntegrator::Impl {
     return ok;
   }
 
-  // A Newton iterate f refused: the problem may move its positions (admissible_newton.hpp).
-  bool project_iterate(N_Vector yv) {
-    double tn = t_trial;
-    CVodeGetCurrentTime(cvode, &tn);  // during a step: the time of the step in progress
-    Eigen::Map<Eigen::VectorXd> x(N_VGetArrayPointer(yv), n);
-    const bool moved = problem.project_admissible(tn, x);
-    if (moved) ++own.projected_iterates;
-    return moved;
-  }
-
-  // A Newton update from the iterate y: the problem may shorten it (admissible_newton.hpp).
-  bool limit_update(N_Vector yv, N_Vector dv) {
-    double tn = t_trial;
-    CVodeGetCurrentTime(cvode, &tn);
-    Eigen::Map<const Eigen::VectorXd> x(N_VGetArrayPointer(yv), n);
-    double* dp = N_VGetArrayPointer(dv);
-    Eigen::Map<Eigen::VectorXd> dx(dp, n), dvel(dp + n, n);
-    const bool changed = problem.limit_update(tn, x, dx, dvel);
-    if (changed) ++own.limited_updates;
-    return changed;
-  }
-
   // ---- helpers --------------------------------------------------------------------------
 
   void check(int flag, const char* call) {
@@ -422,10 +400,8 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   s.ls->ops->free = &Impl::ls_free;
   s.check(CVodeSetLinearSolver(s.cvode, s.ls, s.placeholder), "CVodeSetLinearSolver");
   s.check(CVodeSetLinSysFn(s.cvode, &Impl::linsys), "CVodeSetLinSysFn");
-  s.nls = detail::make_admissible_newton(
-      s.y, s.ctx, [&s](N_Vector yv) { return s.admissible_iterate(yv); },
-      [&s](N_Vector yv) { return s.project_iterate(yv); },
-      [&s](N_Vector yv, N_Vector dv) { return s.limit_update(yv, dv); });
+  s.nls = detail::make_admissible_newton(s.y, s.ctx,
+                                         [&s](N_Vector yv) { return s.admissible_iterate(yv); });
   if (!s.nls) throw SimulationError("SUNDIALS allocation failed (nonlinear solver)");
   s.check(CVodeSetNonlinearSolver(s.cvode, s.nls), "CVodeSetNonlinearSolver");
 

@@ -21,11 +21,6 @@ struct IntegratorStats {
   /// Converged Newton iterates refused because the problem found them inadmissible (CVODE
   /// only; counted among nonlinear_convergence_failures, the step is retried smaller).
   long inadmissible_iterates = 0;
-  /// Newton iterates f refused that the problem moved to an admissible start instead
-  /// (SecondOrderProblem::project_admissible; CVODE only).
-  long projected_iterates = 0;
-  /// Newton updates the problem shortened (SecondOrderProblem::limit_update; CVODE only).
-  long limited_updates = 0;
   double last_step_s = 0.0;                 ///< size of the last accepted step, s
   double current_time_s = 0.0;              ///< time of the last accepted state, s
   double forces_time_s = 0.0;               ///< wall time in forces(), s

@@ -69,22 +69,6 @@ class SecondOrderProblem {
     return x_m.allFinite() && v_m_s.allFinite();
   }
 
-  /// Moves the positions x (n, m, in place) of a state forces() refused to a nearby one it
-  /// can evaluate (for a barrier: nodes that a predictor put inside an obstacle go back
-  /// outside along its normal). The integrators use it only for a Newton iteration's
-  /// starting point or iterate, whose converged result is still checked by admissible(): it
-  /// never changes an accepted state. Returns true if x changed. Default: no change.
-  virtual bool project_admissible(double t_s, Eigen::Ref<Eigen::VectorXd> x_m) { return false; }
-
-  /// Shortens a Newton update (dx n in m, dv n in m/s, in place) from the iterate (t, x)
-  /// when it would carry the state too far in one iteration (for a barrier: most of the way
-  /// to an obstacle). Used by CVODE's Newton iteration, which then does not declare that
-  /// iterate converged. Returns true if it changed the update. Default: no change.
-  virtual bool limit_update(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
-                            Eigen::Ref<Eigen::VectorXd> dx_m, Eigen::Ref<Eigen::VectorXd> dv_m_s) {
-    return false;
-  }
-
   /// True if K and C are always symmetric (conservative forces, Rayleigh damping): the
   /// integrators then factorise with a symmetric LDL^T. If false (the default), they test the
   /// symmetry of every evaluated K and C and use LU when either is not symmetric.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <utility>
+#include <variant>
 
 #include "fabricdrape/collision/ccd.hpp"
 #include "fabricdrape/collision/obstacle_ccd.hpp"
@@ -30,6 +31,11 @@ std::pair<double, int> min_rest_altitude_m(const ClothMesh& mesh) {
     if (h < best) best = h, at = f;
   }
   return {best, at};
+}
+
+// The vertices of a mesh body at `pose`, world frame (#V x 3, m): p_W = R_WS p_S + p_WS.
+BodyVertexContact::Points world_vertices(const MeshShape& mesh, const Pose& pose) {
+  return (mesh.tree().V() * pose.R_WS.transpose()).rowwise() + pose.p_WS.transpose();
 }
 
 // Barrier stiffness kappa, 1/s^2: the larger of the rest-gap value (a node resting at
@@ -128,6 +134,8 @@ bool ClothModel::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
                             const SelfContactCandidates* sc) const {
   if (!x.allFinite()) return false;
   if (!barrier(obstacles).admissible(x)) return false;
+  for (const BodyVertexContact& bv : body_vertex_barriers(obstacles))
+    if (!bv.admissible(x)) return false;
   if (!self_contact_) return true;
   return sc ? self_contact_->admissible(x, *sc) : self_contact_->admissible(x);
 }
@@ -140,6 +148,24 @@ bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
   if (!at_end.empty() &&
       first_unsafe_obstacle_path(x0, x1, at_start, at_end, contact_.thickness_m) >= 0)
     return false;
+  // Body vertices against cloth triangles: a vertex may pass through a triangle within one
+  // step (the barrier only sees the end state).
+  const std::vector<BodyVertexContact> bvs = body_vertex_barriers(at_end);
+  if (!bvs.empty()) {
+    size_t k = 0;
+    for (size_t o = 0; o < at_end.size() && k < bvs.size(); ++o) {
+      const auto* mesh = std::get_if<MeshShape>(&at_end[o].shape().geometry());
+      if (!mesh) continue;
+      const PosedObstacle& s0 = o < at_start.size() ? at_start[o] : at_end[o];
+      const BodyVertexContact::Points start = world_vertices(*mesh, s0.pose());
+      try {
+        if (bvs[k].max_safe_fraction(x0, x1, &start) < 1.0) return false;
+      } catch (const SimulationError&) {
+        return false;  // x0 itself has a vertex within the thickness of a triangle
+      }
+      ++k;
+    }
+  }
   return self_safe_fraction(x0, x1, cache) >= 1.0;
 }
 
@@ -198,6 +224,35 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   out = -out;
   CoulombFriction(b, friction_).add_force(x, v, cs, out);
   ContactDamping(b, options_.contact_damping_1_s).add_force(x, v, cs, out);
+  // Body vertices on cloth triangles: frictionless, the force on the triangle's nodes (its
+  // reaction, per obstacle, is then taken at the nodes: the same force, a moment arm off by
+  // at most a triangle's size).
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
+  for (const BodyVertexContact& bv : body_vertex_barriers(obstacles)) bv.add_gradient(x, g);
+  out -= g;
+}
+
+std::vector<BodyVertexContact> ClothModel::body_vertex_barriers(
+    const std::vector<PosedObstacle>& obstacles) const {
+  std::vector<BodyVertexContact> out;
+  if (!options_.body_vertex_contact) return out;
+  // A backstop: half the node barrier's support, so that where the nodes rest on a smooth
+  // body (at ~0.8 dhat with the impact stiffness) the vertices under their triangles stay
+  // out of reach, and the frictionless vertex pairs act only where a body feature would
+  // otherwise come through between nodes. With the full support they carried the cloth on
+  // a mesh sphere, lifted the nodes out of their (frictional) barrier, and the cloth slid
+  // off. Its kappa follows the obstacle rule for its own support.
+  BodyVertexContactParameters p;
+  p.dhat_m = kBodyVertexSupportFraction * contact_.dhat_m;
+  p.thickness_m = contact_.thickness_m;
+  p.kappa_1_s2 = barrier_kappa_1_s2(p.dhat_m, contact_.rest_gap_fraction, contact_.gravity_m_s2,
+                                    1.0, options_.contact_impact_speed_m_s);
+  for (const PosedObstacle& ob : obstacles) {
+    const auto* mesh = std::get_if<MeshShape>(&ob.shape().geometry());
+    if (!mesh) continue;
+    out.emplace_back(mesh_, masses_, world_vertices(*mesh, ob.pose()), p);
+  }
+  return out;
 }
 
 namespace {
@@ -248,6 +303,8 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (!obstacles.empty()) {
     b.contacts(x, cs);  // once for the barrier, friction and damping
     b.add_hessian(cs, H, psd);
+    // inside the 1-ring pattern: a pair couples only the nodes of one triangle
+    for (const BodyVertexContact& bv : body_vertex_barriers(obstacles)) bv.add_hessian(x, H, psd);
   }
   K.clear();
   K.reserve(H.size() + 18 * masses_.size());
@@ -298,6 +355,7 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
   e.bending_J = bending_->value(x);
   e.gravity_J = gravity_->value(x);
   e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
+  for (const BodyVertexContact& bv : body_vertex_barriers(obstacles)) e.contact_J += bv.value(x);
   e.self_contact_J = self_contact_ ? self_contact_->value(x) : 0.0;
   return e;
 }

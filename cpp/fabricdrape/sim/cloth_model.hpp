@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
+#include "fabricdrape/contact/body_vertex_contact.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
 #include "fabricdrape/contact/contact_damping.hpp"
 #include "fabricdrape/contact/friction.hpp"
@@ -82,7 +83,20 @@ struct ClothModelOptions {
   /// kappa like the obstacles' (the larger of the rest-gap value and the impact value for
   /// contact_impact_speed_m_s), so that two layers at rest lie about thickness + dhat apart.
   std::optional<SelfContactParameters> self_contact;
+  /// Vertices of triangle-mesh obstacles (mannequins, loaded bodies) against the cloth's
+  /// triangles (contact/body_vertex_contact.hpp), in the forces, Jacobians, energies,
+  /// reactions and admissible(), with the obstacle barrier's offset, half its dhat and the
+  /// impact-speed kappa for that support (a backstop, see body_vertex_barriers). Without it
+  /// only cloth nodes are kept out of a body, and a body feature narrower than a cloth
+  /// triangle (a shoulder under 6 cm edges) pokes through between them. Off by default for
+  /// now: the pairs have no friction and no damping, so a cloth landing on a vertex
+  /// bounces instead of settling (docs/engine.md).
+  bool body_vertex_contact = false;
 };
+
+/// Support of the body-vertex barrier as a fraction of the obstacle barrier's dhat (see
+/// ClothModel::body_vertex_barriers).
+inline constexpr double kBodyVertexSupportFraction = 0.5;
 
 /// Which Jacobians ClothModel::jacobians returns.
 enum class JacobianKind {
@@ -104,7 +118,8 @@ enum class JacobianKind {
   newton_without_membrane,
 };
 
-/// Forces and Jacobians at one state, for statistics.
+/// Energies at one state, J, for statistics. contact_J: the obstacle barrier plus the
+/// body-vertex barrier of mesh bodies.
 struct ClothEnergies {
   double membrane_J = 0, bending_J = 0, gravity_J = 0, contact_J = 0, self_contact_J = 0;
   double total_J() const { return membrane_J + bending_J + gravity_J + contact_J + self_contact_J; }
@@ -130,6 +145,9 @@ class ClothModel {
 
   /// The barrier against `obstacles` (posed at the evaluation time).
   ContactBarrier barrier(std::vector<PosedObstacle> obstacles) const;
+  /// One body-vertex barrier per triangle-mesh obstacle in `obstacles` (its vertices posed
+  /// in the world), none when options().body_vertex_contact is false.
+  std::vector<BodyVertexContact> body_vertex_barriers(const std::vector<PosedObstacle>& obstacles) const;
 
   /// The self-contact barrier, or nullptr when options().self_collision is false.
   const SelfContactBarrier* self_contact() const { return self_contact_.get(); }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <variant>
 
 namespace fabricdrape {
 
@@ -46,45 +47,6 @@ bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>&
   ++inadmissible_;
   ++ccd_refusals_;
   return false;
-}
-
-std::vector<PosedObstacle> ClothProblem::obstacles_at(double t) {
-  work_.setTime(t);
-  scene_.system().prescribe(work_);
-  scene_.system().realize(work_, SimTK::Stage::Velocity);
-  return scene_.cloth().posed_obstacles(work_);
-}
-
-bool ClothProblem::project_admissible(double t, Eigen::Ref<Eigen::VectorXd> x) {
-  if (scene_.num_obstacles() == 0 || !x.allFinite()) return false;
-  const ClothModel& model = scene_.model();
-  // 10 % of dhat: the gap at which the default impact stiffness stops a node arriving at
-  // the design speed (ClothModel's barrier_kappa_1_s2), so the Newton iteration starts near
-  // where a node landing in this step ends.
-  const double target = 0.1 * model.contact_parameters().dhat_m;
-  if (model.barrier(obstacles_at(t)).push_out(x, target) == 0) return false;
-  ++projections_;
-  return true;
-}
-
-bool ClothProblem::limit_update(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-                                Eigen::Ref<Eigen::VectorXd> dx, Eigen::Ref<Eigen::VectorXd> dv) {
-  if (!x.allFinite() || !dx.allFinite()) return false;
-  const ClothModel& model = scene_.model();
-  double a = 1.0;
-  // Keep 20 % of every obstacle gap per iteration, the CCD step filter's usual margin.
-  // Self-contact gaps are not limited: doing so by additive CCD (10 % of each pair's gap)
-  // made a 25 x 25 Example 1 with self-collision spend minutes in 0.1 s of folding, each
-  // limited iterate leaving the Newton iteration short of convergence.
-  if (scene_.num_obstacles() > 0) {
-    const Eigen::VectorXd f = model.barrier(obstacles_at(t)).approach_fractions(x, dx, 0.2);
-    if (f.size()) a = f.minCoeff();
-  }
-  if (!(a < 1.0)) return false;
-  dx *= a;
-  dv *= a;
-  ++limited_updates_;
-  return true;
 }
 
 ForceStatus ClothProblem::forces(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -204,6 +166,22 @@ std::vector<double> ClothProblem::contact_stiffness(const SimTK::State& s) const
   cloth.model().barrier(obst).contacts(cloth.positions(s), cs);
   for (const NodeContact& c : cs)
     k[static_cast<size_t>(c.node) * obst.size() + c.obstacle] = -c.dN_dgap_N_m;
+  // Body vertices on cloth triangles: each pair's normal stiffness kappa w b''(gap), shared
+  // by the triangle's three nodes (a heuristic share: only its changes matter here).
+  const std::vector<BodyVertexContact> bvs = cloth.model().body_vertex_barriers(obst);
+  size_t b = 0;
+  std::vector<BodyVertexPair> pairs;
+  const Eigen::VectorXd x = cloth.positions(s);
+  for (size_t o = 0; o < obst.size() && b < bvs.size(); ++o) {
+    if (!std::holds_alternative<MeshShape>(obst[o].shape().geometry())) continue;
+    const BodyVertexContact& bv = bvs[b++];
+    bv.active_pairs(x, pairs);
+    for (const BodyVertexPair& p : pairs) {
+      const double kp = bv.kappa_1_s2() * p.weight_kg * ipc_barrier_d2(p.gap_m, bv.dhat_m()) / 3.0;
+      for (int c = 0; c < 3; ++c)
+        k[static_cast<size_t>(cloth.model().mesh().triangles()(p.triangle, c)) * obst.size() + o] += kp;
+    }
+  }
   return k;
 }
 

@@ -35,17 +35,6 @@ class ClothProblem : public SecondOrderProblem {
   /// detection (ClothModel::path_admissible): a converged step that tunnels is refused.
   bool admissible(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
                   const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
-  /// Pushes nodes whose gap to an obstacle (posed at t) is below 10 % of the barrier's
-  /// support back to that gap (ContactBarrier::push_out).
-  bool project_admissible(double t_s, Eigen::Ref<Eigen::VectorXd> x_m) override;
-  /// Scales the whole update by the smallest ContactBarrier::approach_fractions factor, so
-  /// that no node closes more than 80 % of its gap to an obstacle (posed at t) in one
-  /// iteration. The whole update, not each node's: measured on Example 1 (first 0.3 s),
-  /// shortening only the nodes concerned took 276 steps, scaling all of it 147 (without
-  /// limiting: 324), since a node held back against neighbours that moved stretches the
-  /// membrane, whose force then dominates the next residual.
-  bool limit_update(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
-                    Eigen::Ref<Eigen::VectorXd> dx_m, Eigen::Ref<Eigen::VectorXd> dv_m_s) override;
   /// K and C are returned symmetrised (see force_jacobians).
   bool jacobians_symmetric() const override { return true; }
   void on_step_accepted(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
@@ -65,10 +54,6 @@ class ClothProblem : public SecondOrderProblem {
   /// Converged iterates refused by continuous collision detection alone (their end state
   /// was admissible, the path from the last accepted state was not).
   long ccd_refusals() const { return ccd_refusals_; }
-  /// Newton starting points or iterates moved out of obstacles by project_admissible().
-  long projections() const { return projections_; }
-  /// Newton updates shortened by limit_update().
-  long limited_updates() const { return limited_updates_; }
 
  private:
   // Sets time, prescribed motion and Z, realizes to Velocity; false if not admissible.
@@ -88,10 +73,6 @@ class ClothProblem : public SecondOrderProblem {
 
   Triplets K_, C_, outside_;
   long inadmissible_ = 0;
-  long projections_ = 0;
-  long limited_updates_ = 0;
-  // The obstacles posed at time t (sets the work State's time and prescribed motion).
-  std::vector<PosedObstacle> obstacles_at(double t_s);
   long ccd_refusals_ = 0;
   Eigen::VectorXd accepted_x_;  // positions of accepted_, m (the CCD's start)
   std::vector<PosedObstacle> accepted_obstacles_;  // obstacles posed at accepted_

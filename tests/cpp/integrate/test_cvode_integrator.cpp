@@ -187,44 +187,6 @@ TEST(CvodeIntegrator, StepsAroundInadmissibleRegion) {
               p.inadmissible_calls, cv.stats().steps, cv.stats().nonlinear_convergence_failures);
 }
 
-TEST(CvodeIntegrator, ProjectedStartsAndLimitedUpdatesGiveTheSameBounce) {
-  // A ball dropped 5 cm onto a log barrier bounces elastically. The BDF predictor puts the
-  // landing ball below x = 0, and a full Newton update can carry it most of the way to 0:
-  // with the repairs (projection of the refused iterate, limited updates) the integrator
-  // must take them and still produce CVODE's solution: the same state as without them and
-  // the energy conserved (an independent check of the path).
-  CvodeOptions o;
-  o.rtol = 1e-6;
-  o.atol_position_m = 1e-9;
-  o.atol_velocity_m_s = 1e-6;
-  o.max_nonlinear_iterations = 8;
-  struct Result {
-    double x, v;
-    IntegratorStats stats;
-  };
-  auto run = [&](bool repair, BarrierBall& p) {
-    p.repair = repair;
-    CvodeIntegrator cv(p, 0.0, VectorXd::Constant(1, 0.05), VectorXd::Zero(1), o);
-    cv.advance_to(0.15);  // landing at 0.101 s, back up by 0.15 s
-    return Result{cv.x()[0], cv.v()[0], cv.stats()};
-  };
-  BarrierBall plain, repaired;
-  const Result a = run(false, plain), r = run(true, repaired);
-  const IntegratorStats &s_plain = a.stats, &s_rep = r.stats;
-  std::printf("[ barrier ball ] without repairs: %ld steps, %ld Newton failures; with: %ld "
-              "steps, %ld failures, %ld projected starts, %ld limited updates\n",
-              s_plain.steps, s_plain.nonlinear_convergence_failures, s_rep.steps,
-              s_rep.nonlinear_convergence_failures, s_rep.projected_iterates, s_rep.limited_updates);
-  EXPECT_EQ(s_plain.projected_iterates + s_plain.limited_updates, 0);
-  EXPECT_GT(s_rep.projected_iterates + s_rep.limited_updates, 0);
-  EXPECT_EQ(repaired.accepted_inadmissible, 0);
-  EXPECT_NEAR(r.x, a.x, 1e-5);  // m; both are CVODE solutions at rtol 1e-6
-  EXPECT_NEAR(r.v, a.v, 1e-4);  // m/s
-  EXPECT_GT(r.v, 0.0);          // it has bounced
-  const double e0 = repaired.energy(0.05, 0.0);
-  EXPECT_NEAR(repaired.energy(r.x, r.v), e0, 2e-3 * e0);
-}
-
 TEST(CvodeIntegrator, ConvergedIterateOutsideAdmissibleSetIsNeverAccepted) {
   // forces() never refuses, so without the check of the converged Newton iterate CVODE
   // would fall through the fence at x = 0 (t = sqrt(2 * 0.1 / 9.81) = 0.143 s) unhindered.

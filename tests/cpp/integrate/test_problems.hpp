@@ -211,66 +211,6 @@ class BouncingBall : public SecondOrderProblem {
   }
 };
 
-/// Ball of mass 1 kg on one axis under gravity above an IPC log barrier at x = 0 (support
-/// dhat = 1 mm, energy kappa b(x), b(d) = -(d - dhat)^2 ln(d / dhat); Li et al. 2020, eq. 6).
-/// x <= 0 is inadmissible. With `repair`, project_admissible puts an x <= 0.1 dhat iterate
-/// at 0.1 dhat and limit_update keeps 20 % of the gap per Newton update (the cloth's rules,
-/// ClothProblem). kappa stops a ball arriving at 1.4 m/s near 0.1 dhat.
-class BarrierBall : public SecondOrderProblem {
- public:
-  bool repair = false;
-  double g = 9.81, dhat = 1e-3, kappa = 5.3e5;
-  long accepted_inadmissible = 0;
-  Eigen::Index num_dofs() const override { return 1; }
-  Eigen::VectorXd masses_kg() const override { return Eigen::VectorXd::Ones(1); }
-  double b(double d) const { return d < dhat ? -(d - dhat) * (d - dhat) * std::log(d / dhat) : 0.0; }
-  double b1(double d) const {
-    return d < dhat ? -2 * (d - dhat) * std::log(d / dhat) - (d - dhat) * (d - dhat) / d : 0.0;
-  }
-  double b2(double d) const {
-    return d < dhat ? -2 * std::log(d / dhat) - 4 * (d - dhat) / d + (d - dhat) * (d - dhat) / (d * d)
-                    : 0.0;
-  }
-  ForceStatus forces(double, const Eigen::Ref<const Eigen::VectorXd>& x,
-                     const Eigen::Ref<const Eigen::VectorXd>&,
-                     Eigen::Ref<Eigen::VectorXd> F) override {
-    if (!(x[0] > 0)) return ForceStatus::inadmissible;
-    F[0] = -g - kappa * b1(x[0]);
-    return ForceStatus::ok;
-  }
-  ForceStatus force_jacobians(double, const Eigen::Ref<const Eigen::VectorXd>& x,
-                              const Eigen::Ref<const Eigen::VectorXd>&, SparseMatrixD& K,
-                              SparseMatrixD& C) override {
-    if (!(x[0] > 0)) return ForceStatus::inadmissible;
-    K = diagonal({-kappa * b2(x[0])});
-    C.resize(1, 1);
-    return ForceStatus::ok;
-  }
-  bool admissible(double, const Eigen::Ref<const Eigen::VectorXd>& x,
-                  const Eigen::Ref<const Eigen::VectorXd>&) override {
-    return x[0] > 0;
-  }
-  bool project_admissible(double, Eigen::Ref<Eigen::VectorXd> x) override {
-    if (!repair || x[0] > 0.1 * dhat) return false;
-    x[0] = 0.1 * dhat;
-    return true;
-  }
-  bool limit_update(double, const Eigen::Ref<const Eigen::VectorXd>& x,
-                    Eigen::Ref<Eigen::VectorXd> dx, Eigen::Ref<Eigen::VectorXd> dv) override {
-    if (!repair || !(x[0] > 0) || x[0] > dhat + std::abs(dx[0]) || dx[0] >= -0.8 * x[0])
-      return false;
-    const double a = 0.8 * x[0] / -dx[0];
-    dx *= a;
-    dv *= a;
-    return true;
-  }
-  void on_step_accepted(double, const Eigen::Ref<const Eigen::VectorXd>& x,
-                        const Eigen::Ref<const Eigen::VectorXd>&) override {
-    if (!(x[0] > 0)) ++accepted_inadmissible;
-  }
-  double energy(double x, double v) const { return g * x + 0.5 * v * v + kappa * b(x); }
-};
-
 /// Harmonic oscillator (m = 1 kg, k = 25 N/m) whose forces fail after t_fail_s: either
 /// inadmissible or by throwing std::runtime_error("fixture exploded ...").
 class FailingOscillator : public SecondOrderProblem {

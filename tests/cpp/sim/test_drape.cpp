@@ -110,3 +110,68 @@ TEST(Drape, ImplicitEulerBaselineRunsTheSameScene) {
   EXPECT_NEAR(drape.time_s(), 0.2, 1e-9);
   EXPECT_TRUE(model->admissible(drape.x(), {PosedObstacle(Sphere{0.1}, at(0, 0, 0))}));
 }
+
+namespace {
+
+// A closed square pyramid, apex up: base half width `a` at y = 0, apex at height `h`,
+// centred at (cx, cz). Faces wound counter-clockwise seen from outside.
+MeshShape spike(double cx, double cz, double a, double h) {
+  Eigen::MatrixX3d V(5, 3);
+  V << cx - a, 0, cz - a,  cx + a, 0, cz - a,  cx + a, 0, cz + a,  cx - a, 0, cz + a,  cx, h, cz;
+  Eigen::MatrixX3i F(6, 3);
+  F << 0, 1, 2,  0, 2, 3,  0, 4, 1,  1, 4, 2,  2, 4, 3,  3, 4, 0;
+  return MeshShape(V, F);
+}
+
+// Height of point p above the plane of the cloth triangle whose horizontal projection
+// contains p's (normal taken upward), m; NaN if no triangle contains it.
+double height_below_cloth(const ClothModel& model, const Eigen::VectorXd& x, const Eigen::Vector3d& p) {
+  const Eigen::MatrixX3i& F = model.mesh().triangles();
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = x.segment<3>(3 * F(f, 0)), b = x.segment<3>(3 * F(f, 1)),
+                          c = x.segment<3>(3 * F(f, 2));
+    // barycentric coordinates in the xz projection
+    const Eigen::Vector2d A(a.x(), a.z()), B(b.x(), b.z()), C(c.x(), c.z()), P(p.x(), p.z());
+    const double det = (B - A).x() * (C - A).y() - (B - A).y() * (C - A).x();
+    const double u = ((P - A).x() * (C - A).y() - (P - A).y() * (C - A).x()) / det;
+    const double v = ((B - A).x() * (P - A).y() - (B - A).y() * (P - A).x()) / det;
+    if (u < 0 || v < 0 || u + v > 1) continue;
+    const Eigen::Vector3d on = a + u * (b - a) + v * (c - a);  // cloth point above/below p
+    return on.y() - p.y();
+  }
+  return std::nan("");
+}
+
+}  // namespace
+
+TEST(Drape, MeshBodyVertexCannotPierceACoarseClothTriangle) {
+  // A 0.4 m cloth of 3 x 3 nodes (20 cm edges) falls from 2 cm above the apex of a 5 cm
+  // spike standing on a floor; the apex is under the interior of a cloth triangle, 2 cm or
+  // more from its edges, so no node ever touches the spike. With the body-vertex barrier the
+  // triangle must stay above the apex by at least the contact offset at every output time;
+  // without it (the node-only contact of earlier versions) the apex pierces the triangle.
+  const double h = 0.05;
+  const Eigen::Vector3d apex(-0.15, h, -0.02);
+  auto run = [&](bool vertex_contact) {
+    ClothModelOptions o;
+    o.self_collision = false;
+    o.body_vertex_contact = vertex_contact;
+    auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
+                                              std::vector<Fabric>{cotton_rayon()}, o);
+    Scene scene(model, flat(*model, h + 0.02));
+    scene.add_fixed_obstacle(spike(apex.x(), apex.z(), 0.02, h), at(0, 0, 0));
+    scene.add_fixed_obstacle(Plane{}, at(0, 0, 0));
+    Drape drape(scene);
+    double lowest = 1e9;
+    for (int k = 1; k <= 12; ++k) {
+      drape.advance_to(0.05 * k);
+      lowest = std::min(lowest, height_below_cloth(*model, drape.x(), apex));
+    }
+    return lowest;
+  };
+  const double with = run(true), without = run(false);
+  std::printf("[ spike ] lowest cloth height above the apex over 0.6 s: with body-vertex contact "
+              "%.3g mm, without %.3g mm\n", with * 1e3, without * 1e3);
+  EXPECT_GE(with, kDefaultContactOffset_m * (1 - 1e-9));  // held above the apex
+  EXPECT_LT(without, 0.0);                                 // pierced
+}
