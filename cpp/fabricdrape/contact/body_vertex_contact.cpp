@@ -311,15 +311,8 @@ void BodyVertexContact::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
       [&](const BodyVertexPair& p, double, const Vector12d&, const Matrix12d& H12) {
         // The point is fixed: only the triangle-node block is a Hessian of E(x).
         const Matrix9d H0 = H12.bottomRightCorner<9, 9>();
-        const Matrix9d H = project_psd ? fabricdrape::project_psd<9>(H0) : H0;
-        for (int a = 0; a < 3; ++a)
-          for (int b = 0; b < 3; ++b) {
-            const auto blk = H.block<3, 3>(3 * a, 3 * b);
-            if (blk.isZero(0.0)) continue;  // e.g. point-vertex pairs touch one node only
-            const int ra = 3 * F_(p.triangle, a), cb = 3 * F_(p.triangle, b);
-            for (int i = 0; i < 3; ++i)
-              for (int j = 0; j < 3; ++j) hess.emplace_back(ra + i, cb + j, blk(i, j));
-          }
+        const int nodes[3] = {F_(p.triangle, 0), F_(p.triangle, 1), F_(p.triangle, 2)};
+        append_node_blocks<3>(project_psd ? fabricdrape::project_psd<9>(H0) : H0, nodes, hess);
       });
 }
 

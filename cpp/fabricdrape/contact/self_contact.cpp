@@ -306,15 +306,8 @@ void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
   for_each_active(
       x, c, false, true, true,
       [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d& H0) {
-        const Matrix12d H = project_psd ? fabricdrape::project_psd<12>(H0) : H0;
-        for (int a = 0; a < 4; ++a)
-          for (int b = 0; b < 4; ++b) {
-            const auto blk = H.block<3, 3>(3 * a, 3 * b);
-            if (blk.isZero(0.0)) continue;  // e.g. point-point pairs touch two nodes only
-            for (int i = 0; i < 3; ++i)
-              for (int j = 0; j < 3; ++j)
-                hess.emplace_back(3 * p.nodes[a] + i, 3 * p.nodes[b] + j, blk(i, j));
-          }
+        const int nodes[4] = {p.nodes[0], p.nodes[1], p.nodes[2], p.nodes[3]};
+        append_node_blocks<4>(project_psd ? fabricdrape::project_psd<12>(H0) : H0, nodes, hess);
       });
 }
 

@@ -15,6 +15,21 @@ namespace fabricdrape {
 
 using Triplets = std::vector<Eigen::Triplet<double>>;
 
+/// Appends the 3 x 3 blocks of an element Hessian H (3K x 3K, over the K nodes `nodes`, in
+/// that order) as triplets at the nodes' rows and columns; blocks that are exactly zero
+/// (e.g. a point-vertex contact touches only two nodes) are skipped.
+template <int K>
+void append_node_blocks(const Eigen::Matrix<double, 3 * K, 3 * K>& H, const int (&nodes)[K],
+                        Triplets& out) {
+  for (int a = 0; a < K; ++a)
+    for (int b = 0; b < K; ++b) {
+      const auto blk = H.template block<3, 3>(3 * a, 3 * b);
+      if (blk.isZero(0.0)) continue;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) out.emplace_back(3 * nodes[a] + i, 3 * nodes[b] + j, blk(i, j));
+    }
+}
+
 class EnergyTerm {
  public:
   virtual ~EnergyTerm() = default;
