@@ -134,8 +134,8 @@ bool ClothModel::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
                             const SelfContactCandidates* sc) const {
   if (!x.allFinite()) return false;
   if (!barrier(obstacles).admissible(x)) return false;
-  for (const BodyVertexContact& bv : body_vertex_barriers(obstacles))
-    if (!bv.admissible(x)) return false;
+  for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
+    if (!bv.barrier.admissible(x)) return false;
   if (!self_contact_) return true;
   return sc ? self_contact_->admissible(x, *sc) : self_contact_->admissible(x);
 }
@@ -150,20 +150,15 @@ bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
     return false;
   // Body vertices against cloth triangles: a vertex may pass through a triangle within one
   // step (the barrier only sees the end state).
-  const std::vector<BodyVertexContact> bvs = body_vertex_barriers(at_end);
-  if (!bvs.empty()) {
-    size_t k = 0;
-    for (size_t o = 0; o < at_end.size() && k < bvs.size(); ++o) {
-      const auto* mesh = std::get_if<MeshShape>(&at_end[o].shape().geometry());
-      if (!mesh) continue;
-      const PosedObstacle& s0 = o < at_start.size() ? at_start[o] : at_end[o];
-      const BodyVertexContact::Points start = world_vertices(*mesh, s0.pose());
-      try {
-        if (bvs[k].max_safe_fraction(x0, x1, &start) < 1.0) return false;
-      } catch (const SimulationError&) {
-        return false;  // x0 itself has a vertex within the thickness of a triangle
-      }
-      ++k;
+  for (const BodyVertexBarrier& bv : body_vertex_barriers(at_end)) {
+    const size_t o = static_cast<size_t>(bv.obstacle);
+    const PosedObstacle& s0 = o < at_start.size() ? at_start[o] : at_end[o];
+    const BodyVertexContact::Points start =
+        world_vertices(std::get<MeshShape>(at_end[o].shape().geometry()), s0.pose());
+    try {
+      if (bv.barrier.max_safe_fraction(x0, x1, &start) < 1.0) return false;
+    } catch (const SimulationError&) {
+      return false;  // x0 itself has a vertex within the thickness of a triangle
     }
   }
   return self_safe_fraction(x0, x1, cache) >= 1.0;
@@ -228,13 +223,13 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   // reaction, per obstacle, is then taken at the nodes: the same force, a moment arm off by
   // at most a triangle's size).
   Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-  for (const BodyVertexContact& bv : body_vertex_barriers(obstacles)) bv.add_gradient(x, g);
+  for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles)) bv.barrier.add_gradient(x, g);
   out -= g;
 }
 
-std::vector<BodyVertexContact> ClothModel::body_vertex_barriers(
+std::vector<ClothModel::BodyVertexBarrier> ClothModel::body_vertex_barriers(
     const std::vector<PosedObstacle>& obstacles) const {
-  std::vector<BodyVertexContact> out;
+  std::vector<BodyVertexBarrier> out;
   if (!options_.body_vertex_contact) return out;
   // A backstop: half the node barrier's support, so that where the nodes rest on a smooth
   // body (at ~0.8 dhat with the impact stiffness) the vertices under their triangles stay
@@ -247,10 +242,11 @@ std::vector<BodyVertexContact> ClothModel::body_vertex_barriers(
   p.thickness_m = contact_.thickness_m;
   p.kappa_1_s2 = barrier_kappa_1_s2(p.dhat_m, contact_.rest_gap_fraction, contact_.gravity_m_s2,
                                     1.0, options_.contact_impact_speed_m_s);
-  for (const PosedObstacle& ob : obstacles) {
-    const auto* mesh = std::get_if<MeshShape>(&ob.shape().geometry());
+  for (size_t o = 0; o < obstacles.size(); ++o) {
+    const auto* mesh = std::get_if<MeshShape>(&obstacles[o].shape().geometry());
     if (!mesh) continue;
-    out.emplace_back(mesh_, masses_, world_vertices(*mesh, ob.pose()), p);
+    out.push_back({static_cast<int>(o),
+                   BodyVertexContact(mesh_, masses_, world_vertices(*mesh, obstacles[o].pose()), p)});
   }
   return out;
 }
@@ -304,7 +300,8 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     b.contacts(x, cs);  // once for the barrier, friction and damping
     b.add_hessian(cs, H, psd);
     // inside the 1-ring pattern: a pair couples only the nodes of one triangle
-    for (const BodyVertexContact& bv : body_vertex_barriers(obstacles)) bv.add_hessian(x, H, psd);
+    for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
+      bv.barrier.add_hessian(x, H, psd);
   }
   K.clear();
   K.reserve(H.size() + 18 * masses_.size());
@@ -355,7 +352,8 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
   e.bending_J = bending_->value(x);
   e.gravity_J = gravity_->value(x);
   e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
-  for (const BodyVertexContact& bv : body_vertex_barriers(obstacles)) e.contact_J += bv.value(x);
+  for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
+    e.contact_J += bv.barrier.value(x);
   e.self_contact_J = self_contact_ ? self_contact_->value(x) : 0.0;
   return e;
 }

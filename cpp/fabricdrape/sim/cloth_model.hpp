@@ -145,9 +145,15 @@ class ClothModel {
 
   /// The barrier against `obstacles` (posed at the evaluation time).
   ContactBarrier barrier(std::vector<PosedObstacle> obstacles) const;
+  /// The body-vertex barrier of one triangle-mesh obstacle: `obstacle` indexes the list
+  /// it was built from.
+  struct BodyVertexBarrier {
+    int obstacle;
+    BodyVertexContact barrier;
+  };
   /// One body-vertex barrier per triangle-mesh obstacle in `obstacles` (its vertices posed
   /// in the world), none when options().body_vertex_contact is false.
-  std::vector<BodyVertexContact> body_vertex_barriers(const std::vector<PosedObstacle>& obstacles) const;
+  std::vector<BodyVertexBarrier> body_vertex_barriers(const std::vector<PosedObstacle>& obstacles) const;
 
   /// The self-contact barrier, or nullptr when options().self_collision is false.
   const SelfContactBarrier* self_contact() const { return self_contact_.get(); }

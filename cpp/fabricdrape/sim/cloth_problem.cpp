@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <variant>
 
 namespace fabricdrape {
 
@@ -168,18 +167,16 @@ std::vector<double> ClothProblem::contact_stiffness(const SimTK::State& s) const
     k[static_cast<size_t>(c.node) * obst.size() + c.obstacle] = -c.dN_dgap_N_m;
   // Body vertices on cloth triangles: each pair's normal stiffness kappa w b''(gap), shared
   // by the triangle's three nodes (a heuristic share: only its changes matter here).
-  const std::vector<BodyVertexContact> bvs = cloth.model().body_vertex_barriers(obst);
-  size_t b = 0;
   std::vector<BodyVertexPair> pairs;
   const Eigen::VectorXd x = cloth.positions(s);
-  for (size_t o = 0; o < obst.size() && b < bvs.size(); ++o) {
-    if (!std::holds_alternative<MeshShape>(obst[o].shape().geometry())) continue;
-    const BodyVertexContact& bv = bvs[b++];
-    bv.active_pairs(x, pairs);
+  for (const ClothModel::BodyVertexBarrier& bv : cloth.model().body_vertex_barriers(obst)) {
+    bv.barrier.active_pairs(x, pairs);
     for (const BodyVertexPair& p : pairs) {
-      const double kp = bv.kappa_1_s2() * p.weight_kg * ipc_barrier_d2(p.gap_m, bv.dhat_m()) / 3.0;
+      const double kp = bv.barrier.kappa_1_s2() * p.weight_kg *
+                        ipc_barrier_d2(p.gap_m, bv.barrier.dhat_m()) / 3.0;
       for (int c = 0; c < 3; ++c)
-        k[static_cast<size_t>(cloth.model().mesh().triangles()(p.triangle, c)) * obst.size() + o] += kp;
+        k[static_cast<size_t>(cloth.model().mesh().triangles()(p.triangle, c)) * obst.size() +
+          static_cast<size_t>(bv.obstacle)] += kp;
     }
   }
   return k;
