@@ -36,11 +36,6 @@ add_library(fabricdrape_common SHARED ${FD_COMMON_SOURCES})
 target_include_directories(fabricdrape_common PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp> $<INSTALL_INTERFACE:include>)
 
-# CHOLMOD (SuiteSparse) for the supernodal Cholesky of the Newton matrix; Debian's
-# libsuitesparse-dev has no CMake config, so find it directly.
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
-
 # --- fabricdrape_cvode: the only place SUNDIALS is compiled or linked -----------------------
 file(GLOB_RECURSE FD_CVODE_SOURCES CONFIGURE_DEPENDS cpp/fabricdrape/integrate/*.cpp)
 add_library(fabricdrape_cvode SHARED ${FD_CVODE_SOURCES})
@@ -48,9 +43,7 @@ target_include_directories(fabricdrape_cvode PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp> $<INSTALL_INTERFACE:include>)
 target_link_libraries(fabricdrape_cvode
   PUBLIC Eigen3::Eigen fabricdrape_common
-  PRIVATE SUNDIALS::cvode_static SUNDIALS::nvecserial_static SUNDIALS::sunmatrixsparse_static
-          ${CHOLMOD_LIBRARY})
-target_include_directories(fabricdrape_cvode PRIVATE ${CHOLMOD_INCLUDE_DIR})
+  PRIVATE SUNDIALS::cvode_static SUNDIALS::nvecserial_static SUNDIALS::sunmatrixsparse_static)
 set_target_properties(fabricdrape_cvode PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_definitions(fabricdrape_cvode PRIVATE FABRICDRAPE_BUILDING_CVODE)
@@ -99,8 +92,8 @@ if(FABRICDRAPE_TESTS)
   target_include_directories(fabricdrape_tests PRIVATE tests/cpp)
   target_link_libraries(fabricdrape_tests PRIVATE fabricdrape_core GTest::gtest GTest::gtest_main)
   include(GoogleTest)
-  # Single-threaded OpenBLAS under CHOLMOD, as the Python package sets it (see
-  # py/fabricdrape/__init__.py): its thread pool is much slower on a busy 2-core machine.
+  # Single-threaded OpenBLAS, as the Python package sets it (see py/fabricdrape/__init__.py):
+  # its thread pool is much slower on a busy 2-core machine.
   gtest_discover_tests(fabricdrape_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
 endif()

@@ -19,7 +19,7 @@ say() { printf '[setup] %s\n' "$*"; }
 DEBS=(build-essential cmake ninja-build git pkg-config python3 python3-dev python3-venv
       libsimbody-dev libeigen3-dev libsundials-dev libcgal-dev libassimp-dev libgmp-dev
       libmpfr-dev libboost-dev libgtest-dev
-      libsuitesparse-dev libopenblas0-pthread  # CHOLMOD for the Newton matrix, fast BLAS
+      libopenblas0-pthread  # an optimised BLAS behind Simbody's LAPACK
       libegl1 libgl1-mesa-dri libosmesa6)  # headless rendering: Mesa EGL, OSMesa fallback
 PY_DEPS=("pybind11>=3,<4" "numpy>=1.26" "pytest>=7" "scikit-build-core>=0.10"
          "vtk>=9.4,<10" "pillow>=10"

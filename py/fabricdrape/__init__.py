@@ -11,10 +11,10 @@ The fabric is an orthotropic shell described by what a textile lab measures (Wu,
 
 import os as _os
 
-# The Newton matrices are factorised by CHOLMOD on the system BLAS. OpenBLAS's thread pool
-# made those factorisations 24x slower on a busy 2-core machine (15 s instead of 0.6 s for
-# 33 factorisations of a 25 x 25 cloth), so unless the user chose otherwise it runs
-# single-threaded. It must be set before the native core (and with it OpenBLAS) is loaded.
+# OpenBLAS's thread pool (numpy's BLAS; the core's factorisations once ran on it too) was
+# 24x slower on a busy 2-core machine (15 s instead of 0.6 s for 33 factorisations of a
+# 25 x 25 cloth), so unless the user chose otherwise it runs single-threaded. It must be set
+# before numpy or the native core load OpenBLAS.
 _os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from . import fabrics  # noqa: E402

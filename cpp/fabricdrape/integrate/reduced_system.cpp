@@ -38,9 +38,6 @@ ReducedSystem::ReducedSystem(const Eigen::VectorXd& masses_kg)
   M_.reserve(Eigen::VectorXi::Constant(masses_kg.size(), 1));
   for (Eigen::Index i = 0; i < masses_kg.size(); ++i) M_.insert(i, i) = masses_kg[i];
   M_.makeCompressed();
-  // CHOLMOD reports a matrix that is not positive definite by printing a warning; that case
-  // is expected (we fall back to LDL^T) and must not reach the user's terminal.
-  chol_.cholmod().print = 0;
 }
 
 void ReducedSystem::update_pattern_id() {
@@ -73,24 +70,23 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
   else
     A_ = M_ - b * K;
   A_.makeCompressed();
-  // Symmetric: CHOLMOD's supernodal Cholesky first (A is SPD whenever K is negative
-  // semi-definite and C is too, the usual case with PSD-projected Hessians: several times
-  // faster than a simplicial factorisation on cloth meshes), then LDL^T, then LU.
-  solver_ = symmetric ? Solver::cholmod : Solver::lu;
+  // Symmetric: Cholesky first (A is SPD whenever K is negative semi-definite and C is too,
+  // the usual case with PSD-projected Hessians), then LDL^T, then LU.
+  solver_ = symmetric ? Solver::llt : Solver::lu;
   update_pattern_id();
   bool ok = false;
   while (!ok) {
     const bool same = !needs_analysis(solver_);
-    if (solver_ == Solver::cholmod) {
+    if (solver_ == Solver::llt) {
       if (!same) {
-        chol_.analyzePattern(A_);
+        llt_.analyzePattern(A_);
         ++stats.symbolic_analyses;
         mark_analysed(solver_);
       }
-      chol_.factorize(A_);
+      llt_.factorize(A_);
       ++stats.factorizations;
       ++stats.ldlt_factorizations;
-      ok = chol_.info() == Eigen::Success;
+      ok = llt_.info() == Eigen::Success;
       if (!ok) {  // not positive definite
         solver_ = Solver::ldlt;
         ++stats.cholesky_failures;
@@ -126,8 +122,8 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
 bool ReducedSystem::solve(const Eigen::Ref<const Eigen::VectorXd>& r,
                           Eigen::Ref<Eigen::VectorXd> z, IntegratorStats& stats) {
   const auto t0 = Clock::now();
-  if (solver_ == Solver::cholmod)
-    z_tmp_ = chol_.solve(r);
+  if (solver_ == Solver::llt)
+    z_tmp_ = llt_.solve(r);
   else if (solver_ == Solver::ldlt)
     z_tmp_ = ldlt_.solve(r);
   else

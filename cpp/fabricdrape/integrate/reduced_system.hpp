@@ -7,7 +7,6 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
-#include <Eigen/CholmodSupport>
 #include <Eigen/SparseLU>
 #include <vector>
 
@@ -25,9 +24,10 @@ bool is_symmetric(const SparseMatrixD& S, double rel_tol = 1e-12);
 bool all_finite(const SparseMatrixD& S);
 
 /// Assembles and factorises A = diag(masses) - a C - b K, then solves A z = r.
-/// Chooses CHOLMOD's supernodal Cholesky when `symmetric` (falling back to SimplicialLDLT if
-/// A is not positive definite, and to SparseLU if LDL^T meets a zero pivot), else SparseLU; redoes the symbolic analysis only when the sparsity pattern of A
-/// or the chosen solver changed. Counts and times go to the given stats.
+/// Chooses Eigen's simplicial Cholesky (AMD ordering) when `symmetric`, falling back to
+/// SimplicialLDLT if A is not positive definite and to SparseLU if LDL^T meets a zero pivot;
+/// else SparseLU. Redoes the symbolic analysis only when the sparsity pattern of A or the
+/// chosen solver changed. Counts and times go to the given stats.
 class ReducedSystem {
  public:
   /// masses: n, kg, > 0.
@@ -44,14 +44,19 @@ class ReducedSystem {
              IntegratorStats& stats);
 
  private:
-  enum class Solver { cholmod = 0, ldlt = 1, lu = 2 };
+  enum class Solver { llt = 0, ldlt = 1, lu = 2 };
   void update_pattern_id();
   bool needs_analysis(Solver s) const;
   void mark_analysed(Solver s);
 
   SparseMatrixD M_;  // diag(masses), stored as a sparse matrix to add to C and K
   SparseMatrixD A_;
-  Eigen::CholmodSupernodalLLT<SparseMatrixD, Eigen::Lower> chol_;
+  // Measured on Example 1's Newton matrices (2026-12-13, 2-core machine, single-threaded
+  // OpenBLAS): 50 x 50 nodes (L with 316,000 non-zeros) 10-14 ms against 33-47 ms for
+  // CHOLMOD 3.0.14's supernodal and 13-25 ms for its simplicial factorisation; 100 x 100
+  // 106 ms against 155 ms; a 72 x 72 cloth with self-contact pairs 32 ms against 99 ms.
+  // METIS or nested-dissection orderings changed CHOLMOD's times by less than that gap.
+  Eigen::SimplicialLLT<SparseMatrixD, Eigen::Lower> llt_;
   Eigen::SimplicialLDLT<SparseMatrixD> ldlt_;
   Eigen::SparseLU<SparseMatrixD> lu_;
   Solver solver_ = Solver::lu;
