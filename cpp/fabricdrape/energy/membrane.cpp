@@ -352,7 +352,7 @@ void MembraneEnergy::add_strain_rate_damping_jacobian_x(
 void MembraneEnergy::element_newton_jacobians(const double* x, const double* v, int f,
                                               double beta_s, bool project_psd,
                                               ElementHessian& H, ElementHessian& Dv,
-                                              ElementHessian& Dx) const {
+                                              ElementHessian* Dx) const {
   // The same formulas as element_hessian_unchecked, add_strain_rate_damping_jacobian and
   // add_strain_rate_damping_jacobian_x (derivations above), sharing k, G and B.
   const int n3[3] = {tris_(f, 0), tris_(f, 1), tris_(f, 2)};
@@ -373,6 +373,7 @@ void MembraneEnergy::element_newton_jacobians(const double* x, const double* v, 
   // Strain-rate damping: dF_d/dv, then dF_d/dx.
   const double scale = -beta_s * A0;
   Dv.noalias() = scale * (B.transpose() * CB);
+  if (!Dx) return;
   Kinematics kd;  // velocity gradient in place of the deformation gradient
   kd.F.noalias() = Mat32::Zero();
   Eigen::Matrix<double, 9, 1> ve;
@@ -383,10 +384,10 @@ void MembraneEnergy::element_newton_jacobians(const double* x, const double* v, 
   }
   const Mat39 Bdot = strain_jacobian(kd, G);
   const Eigen::Vector3d sigma = CB * ve;
-  Dx.noalias() = scale * (CB.transpose() * Bdot);
+  Dx->noalias() = scale * (CB.transpose() * Bdot);
   const Eigen::Matrix3d Kd = scale * G * stress_tensor(sigma) * G.transpose();
   for (int n = 0; n < 3; ++n)
-    for (int m = 0; m < 3; ++m) Dx.block<3, 3>(3 * n, 3 * m).diagonal().array() += Kd(n, m);
+    for (int m = 0; m < 3; ++m) Dx->block<3, 3>(3 * n, 3 * m).diagonal().array() += Kd(n, m);
 }
 
 MembraneStrains MembraneEnergy::strains(const Eigen::Ref<const Eigen::VectorXd>& x) const {

@@ -94,13 +94,13 @@ class MembraneEnergy : public EnergyTerm {
   /// The three Jacobians of triangle `f` the Newton matrix needs, computed together: they
   /// share the kinematics (F, B = de/dx, G), which the separate calls above recompute three
   /// times. `H`: the elastic Hessian as element_hessian(x, f, project_psd) (N/m); `Dv`: the
-  /// strain-rate damping's velocity Jacobian -beta A0 B^T C_G B (N s/m); `Dx`: its position
-  /// Jacobian at velocities v (N/m), each 9 x 9 in the dof order of ElementHessian. Values
-  /// equal those of add_hessian / add_strain_rate_damping_jacobian(_x) (tested). No checks
-  /// (hot loop): x and v must be 3 #V and finite, 0 <= f < num_triangles().
+  /// strain-rate damping's velocity Jacobian -beta A0 B^T C_G B (N s/m); `Dx` (skipped when
+  /// null): its position Jacobian at velocities v (N/m), each 9 x 9 in the dof order of
+  /// ElementHessian. Values equal those of add_hessian / add_strain_rate_damping_jacobian(_x)
+  /// (tested). No checks (hot loop): x and v must be 3 #V and finite, 0 <= f < num_triangles().
   void element_newton_jacobians(const double* x, const double* v, int f, double beta_s,
                                 bool project_psd, ElementHessian& H, ElementHessian& Dv,
-                                ElementHessian& Dx) const;
+                                ElementHessian* Dx) const;
 
   /// Node indices of triangle f's corners (the dof order of ElementHessian).
   std::array<int, 3> triangle(int f) const { return {tris_(f, 0), tris_(f, 1), tris_(f, 2)}; }

@@ -315,7 +315,9 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
       }
   if (options_.damping.membrane_beta_s > 0 && membrane_terms) {
     membrane_->add_strain_rate_damping_jacobian(x, options_.damping.membrane_beta_s, C);
-    membrane_->add_strain_rate_damping_jacobian_x(x, v, options_.damping.membrane_beta_s, K);
+    // The Newton form leaves out the damping's position Jacobian (ClothProblem::force_jacobians).
+    if (!newton)
+      membrane_->add_strain_rate_damping_jacobian_x(x, v, options_.damping.membrane_beta_s, K);
   }
   if (!obstacles.empty()) {
     const CoulombFriction fr(b, friction_);

@@ -109,9 +109,11 @@ enum class JacobianKind {
   /// bending contributes its node-diagonal Gauss-Newton blocks only
   /// (BendingEnergy::add_hessian_node_blocks); the position derivatives of the
   /// velocity-dependent forces (friction, contact damping: per node) are symmetrised and
-  /// clamped to negative semi-definite per node. The membrane strain-rate damping's position
-  /// derivative stays: leaving it out doubled the steps of a falling 50 x 50 cloth (measured:
-  /// 46 -> 124 steps over 0.1 s), because at the membrane's fast strain rates it is not small.
+  /// clamped to negative semi-definite per node; the membrane strain-rate damping enters
+  /// through dF/dv only, its position derivative is left out (non-symmetric and indefinite;
+  /// measured on Example 1, 2026-12-13: 291 steps over the first 0.4 s without it, 566 with
+  /// it; an earlier code state had measured the opposite, 46 -> 124 steps over 0.1 s when
+  /// it was left out, before the Cholesky and Jacobian-renewal changes).
   newton,
   /// newton without the membrane's three terms (elastic Hessian, strain-rate damping's dF/dv
   /// and dF/dx): the caller adds them straight into its block pattern (MembraneAssembly).

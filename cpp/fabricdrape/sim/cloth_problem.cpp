@@ -88,7 +88,13 @@ ForceStatus ClothProblem::force_jacobians(double t, const Eigen::Ref<const Eigen
   pattern_.set_zero(C);
   if (pattern_.add(K_, K, K_cache_, &outside_) && pattern_.add(C_, C, C_cache_)) {
     const ClothModel& model = scene_.model();
-    membrane_assembly_.add(x, v, model.options().damping.membrane_beta_s, true, K, C);
+    // The strain-rate damping enters through its velocity Jacobian only: its position
+    // Jacobian Dx (the damping force's change with geometry at the current strain rates) is
+    // non-symmetric and indefinite, and its symmetric part made the Newton matrix worse, not
+    // better. Measured on Example 1 (50 x 50, no self-collision): the first 0.4 s took 566
+    // steps and 172 Newton failures with Dx, 291 and 81 without; the full 2 s 1,982 steps
+    // (54 s) against 1,840 (49 s). The residual is exact either way.
+    membrane_assembly_.add(x, v, model.options().damping.membrane_beta_s, true, false, K, C);
     pattern_.symmetrize(K);
     pattern_.symmetrize(C);
     if (!outside_.empty()) {

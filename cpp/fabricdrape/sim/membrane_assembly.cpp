@@ -29,7 +29,7 @@ MembraneAssembly::MembraneAssembly(const MembraneEnergy& membrane, const BlockPa
 
 void MembraneAssembly::add(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& v, double beta_s,
-                           bool project_psd, Eigen::SparseMatrix<double>& K,
+                           bool project_psd, bool damping_dx, Eigen::SparseMatrix<double>& K,
                            Eigen::SparseMatrix<double>& C) const {
   const double* xp = x.data();
   const double* vp = v.data();
@@ -38,12 +38,12 @@ void MembraneAssembly::add(const Eigen::Ref<const Eigen::VectorXd>& x,
   MembraneEnergy::ElementHessian H, Dv, Dx;
   const int nf = membrane_.num_triangles();
   const bool damping = beta_s > 0;
+  const bool with_dx = damping && damping_dx;
+  if (!with_dx) Dx.setZero();
   for (int f = 0; f < nf; ++f) {
-    membrane_.element_newton_jacobians(xp, vp, f, beta_s, project_psd, H, Dv, Dx);
-    if (!damping) {
-      Dv.setZero();
-      Dx.setZero();
-    }
+    membrane_.element_newton_jacobians(xp, vp, f, beta_s, project_psd, H, Dv,
+                                       with_dx ? &Dx : nullptr);
+    if (!damping) Dv.setZero();
     for (int b = 0; b < 3; ++b) {
       const Eigen::Index stride = stride_[3 * f + b];
       for (int a = 0; a < 3; ++a) {

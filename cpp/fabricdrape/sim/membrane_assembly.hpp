@@ -27,10 +27,12 @@ class MembraneAssembly {
 
   /// K += -H + Dx (N/m) and C += Dv (N s/m) for every triangle, at positions x (3 #V, m)
   /// and velocities v (3 #V, m/s), H PSD-projected with `project_psd`, damping coefficient
-  /// beta_s (s; 0 skips both damping terms). K and C must have the pattern's layout
-  /// (BlockPattern::set_zero). No per-element allocation.
+  /// beta_s (s; 0 skips both damping terms). Without `damping_dx` the damping's position
+  /// Jacobian Dx is left out (K += -H): the damping force is then linearised at frozen
+  /// geometry, as a Newton matrix may be (see ClothProblem::force_jacobians for why). K and
+  /// C must have the pattern's layout (BlockPattern::set_zero). No per-element allocation.
   void add(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
-           double beta_s, bool project_psd, Eigen::SparseMatrix<double>& K,
+           double beta_s, bool project_psd, bool damping_dx, Eigen::SparseMatrix<double>& K,
            Eigen::SparseMatrix<double>& C) const;
 
  private:

@@ -42,21 +42,22 @@ double max_abs(const Eigen::MatrixXd& A) { return A.cwiseAbs().maxCoeff(); }
 
 // `nonzero`: the reference must have a non-zero entry (false for a collapsed sheet, where
 // H projects to 0; the values must then still be finite and equal).
+// `damping_dx`: whether the damping's position Jacobian is included (MembraneAssembly::add).
 void expect_equal_to_triplet_route(const ClothMesh& mesh, const Case& c, double beta_s,
-                                   bool nonzero = true) {
+                                   bool nonzero = true, bool damping_dx = true) {
   const MembraneEnergy W(mesh, {Fabric(test::seed_table1()).C_membrane()});
   const BlockPattern P(mesh);
   const MembraneAssembly A(W, P);
   Eigen::SparseMatrix<double> K, C;
   P.set_zero(K);
   P.set_zero(C);
-  A.add(c.x, c.v, beta_s, true, K, C);
+  A.add(c.x, c.v, beta_s, true, damping_dx, K, C);
 
   Triplets H, Dv, Dx;
   W.add_hessian(c.x, H, true);
   if (beta_s > 0) {
     W.add_strain_rate_damping_jacobian(c.x, beta_s, Dv);
-    W.add_strain_rate_damping_jacobian_x(c.x, c.v, beta_s, Dx);
+    if (damping_dx) W.add_strain_rate_damping_jacobian_x(c.x, c.v, beta_s, Dx);
   }
   Triplets Kt = Dx;
   for (const auto& t : H) Kt.emplace_back(t.row(), t.col(), -t.value());
@@ -80,6 +81,13 @@ void expect_equal_to_triplet_route(const ClothMesh& mesh, const Case& c, double 
 TEST(MembraneAssembly, EqualsTheTripletRouteOnAStretchedAndCompressedSheet) {
   const ClothMesh mesh = make_rectangle(0.2, 0.1, 7, 5, 0.3);
   expect_equal_to_triplet_route(mesh, random_case(mesh, 1, 2e-3), 1e-4);
+}
+
+// The Newton form without the damping's position Jacobian: K = -H only (the reference then
+// leaves Dx out too; with Dx included the two would differ, Dx is non-zero at random v).
+TEST(MembraneAssembly, LeavesOutTheDampingPositionJacobianWhenAsked) {
+  const ClothMesh mesh = make_rectangle(0.2, 0.1, 7, 5, 0.3);
+  expect_equal_to_triplet_route(mesh, random_case(mesh, 4, 2e-3), 1e-4, true, false);
 }
 
 TEST(MembraneAssembly, EqualsTheTripletRouteWithoutDamping) {
