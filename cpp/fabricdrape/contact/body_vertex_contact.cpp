@@ -318,9 +318,16 @@ void BodyVertexContact::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
 
 void BodyVertexContact::active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
                                      std::vector<BodyVertexPair>& out) const {
-  out.clear();
   BodyVertexCandidates c;
   candidates(x, c);
+  active_pairs(x, c, out);
+}
+
+void BodyVertexContact::active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const BodyVertexCandidates& c,
+                                     std::vector<BodyVertexPair>& out) const {
+  check_size(x);
+  out.clear();
   for_each_active(x, c, false, false, true,
                   [&](const BodyVertexPair& p, double, const Vector12d&, const Matrix12d&) {
                     out.push_back(p);

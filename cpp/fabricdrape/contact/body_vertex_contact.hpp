@@ -142,6 +142,9 @@ class BodyVertexContact : public EnergyTerm {
   /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).
   void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
                     std::vector<BodyVertexPair>& out) const;
+  /// As above with candidates from candidates() at this x.
+  void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x, const BodyVertexCandidates& c,
+                    std::vector<BodyVertexPair>& out) const;
   /// True when x is finite and every (point, triangle) pair has gap > 0 (a point within the
   /// thickness of a triangle is inadmissible).
   bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const;
@@ -154,6 +157,8 @@ class BodyVertexContact : public EnergyTerm {
   int num_nodes() const { return static_cast<int>(mass_.size()); }
   int num_points() const { return static_cast<int>(points_.rows()); }
   const Points& points_W_m() const { return points_; }  ///< P x 3, m
+  /// The cloth's triangles (#F x 3 node indices), as given by the mesh.
+  const Eigen::MatrixX3i& triangles() const { return F_; }
   const BodyVertexContactParameters& parameters() const { return params_; }
   double dhat_m() const { return params_.dhat_m; }
   double thickness_m() const { return params_.thickness_m; }

@@ -219,12 +219,24 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   out = -out;
   CoulombFriction(b, friction_).add_force(x, v, cs, out);
   ContactDamping(b, options_.contact_damping_1_s).add_force(x, v, cs, out);
-  // Body vertices on cloth triangles: frictionless, the force on the triangle's nodes (its
-  // reaction, per obstacle, is then taken at the nodes: the same force, a moment arm off by
-  // at most a triangle's size).
+  // Body vertices on cloth triangles: the barrier, its normal damping and friction on the
+  // triangle's nodes (their reaction, per obstacle, is then taken at the nodes: the same
+  // force, a moment arm off by at most a triangle's size).
   Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-  for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles)) bv.barrier.add_gradient(x, g);
+  BodyVertexCandidates cand;
+  std::vector<BodyVertexPair> pairs;
+  for (BodyVertexBarrier& bv : body_vertex_barriers(obstacles)) {
+    bv.barrier.candidates(x, cand);  // one broad phase for the barrier and its dissipation
+    bv.barrier.add_gradient(x, cand, g);
+    bv.barrier.active_pairs(x, cand, pairs);
+    body_vertex_damping(std::move(bv)).add_force(x, v, pairs, out);
+  }
   out -= g;
+}
+
+BodyVertexDamping ClothModel::body_vertex_damping(BodyVertexBarrier bv) const {
+  return BodyVertexDamping(std::move(bv.barrier), std::move(bv.point_velocity_W_m_s),
+                           options_.contact_damping_1_s, friction_);
 }
 
 std::vector<ClothModel::BodyVertexBarrier> ClothModel::body_vertex_barriers(
@@ -245,8 +257,12 @@ std::vector<ClothModel::BodyVertexBarrier> ClothModel::body_vertex_barriers(
   for (size_t o = 0; o < obstacles.size(); ++o) {
     const auto* mesh = std::get_if<MeshShape>(&obstacles[o].shape().geometry());
     if (!mesh) continue;
-    out.push_back({static_cast<int>(o),
-                   BodyVertexContact(mesh_, masses_, world_vertices(*mesh, obstacles[o].pose()), p)});
+    BodyVertexContact::Points pts = world_vertices(*mesh, obstacles[o].pose());
+    BodyVertexContact::Points vel(pts.rows(), 3);
+    for (Eigen::Index j = 0; j < pts.rows(); ++j)
+      vel.row(j) = obstacles[o].velocity_at(pts.row(j).transpose()).transpose();
+    out.push_back({static_cast<int>(o), BodyVertexContact(mesh_, masses_, std::move(pts), p),
+                   std::move(vel)});
   }
   return out;
 }
@@ -296,12 +312,20 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     bending_->add_hessian(x, H, psd);
   const ContactBarrier b = barrier(obstacles);
   std::vector<NodeContact> cs;
+  std::vector<BodyVertexBarrier> bvs;
+  std::vector<std::vector<BodyVertexPair>> bv_pairs;
   if (!obstacles.empty()) {
     b.contacts(x, cs);  // once for the barrier, friction and damping
     b.add_hessian(cs, H, psd);
     // inside the 1-ring pattern: a pair couples only the nodes of one triangle
-    for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
-      bv.barrier.add_hessian(x, H, psd);
+    bvs = body_vertex_barriers(obstacles);
+    bv_pairs.resize(bvs.size());
+    BodyVertexCandidates cand;
+    for (size_t i = 0; i < bvs.size(); ++i) {
+      bvs[i].barrier.candidates(x, cand);
+      bvs[i].barrier.add_hessian(x, cand, H, psd);
+      bvs[i].barrier.active_pairs(x, cand, bv_pairs[i]);
+    }
   }
   K.clear();
   K.reserve(H.size() + 18 * masses_.size());
@@ -331,6 +355,10 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
       fr.add_jacobian_x(x, v, cs, K);
       cd.add_jacobian_x(x, v, cs, K);
     }
+    // Body-vertex pairs: dF/dv only (n, beta, N, w lagged in x, body_vertex_damping.hpp),
+    // 9 x 9 blocks inside the 1-ring pattern.
+    for (size_t i = 0; i < bvs.size(); ++i)
+      body_vertex_damping(std::move(bvs[i])).add_jacobian_v(x, v, bv_pairs[i], C);
   }
   // Self-contact pairs couple nodes of distant triangles: their 12 x 12 blocks lie outside
   // the mesh's 1-ring pattern and come last, so BlockPattern's cached positions of the

@@ -15,6 +15,7 @@
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 #include "fabricdrape/contact/body_vertex_contact.hpp"
+#include "fabricdrape/contact/body_vertex_damping.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
 #include "fabricdrape/contact/contact_damping.hpp"
 #include "fabricdrape/contact/friction.hpp"
@@ -86,11 +87,11 @@ struct ClothModelOptions {
   /// Vertices of triangle-mesh obstacles (mannequins, loaded bodies) against the cloth's
   /// triangles (contact/body_vertex_contact.hpp), in the forces, Jacobians, energies,
   /// reactions and admissible(), with the obstacle barrier's offset, half its dhat and the
-  /// impact-speed kappa for that support (a backstop, see body_vertex_barriers). Without it
-  /// only cloth nodes are kept out of a body, and a body feature narrower than a cloth
-  /// triangle (a shoulder under 6 cm edges) pokes through between them. Off by default for
-  /// now: the pairs have no friction and no damping, so a cloth landing on a vertex
-  /// bounces instead of settling (docs/engine.md).
+  /// impact-speed kappa for that support (a backstop, see body_vertex_barriers), and the
+  /// node contacts' normal damping (contact_damping_1_s) and friction (friction) on its
+  /// pairs (contact/body_vertex_damping.hpp). Without it only cloth nodes are kept out of a
+  /// body, and a body feature narrower than a cloth triangle (a shoulder under 6 cm edges)
+  /// pokes through between them.
   bool body_vertex_contact = false;
 };
 
@@ -150,10 +151,16 @@ class ClothModel {
   struct BodyVertexBarrier {
     int obstacle;
     BodyVertexContact barrier;
+    /// Velocity of each of the barrier's points (the obstacle's material velocity at the
+    /// vertex), P x 3, m/s: for the pairs' damping and friction (BodyVertexDamping).
+    BodyVertexContact::Points point_velocity_W_m_s;
   };
   /// One body-vertex barrier per triangle-mesh obstacle in `obstacles` (its vertices posed
   /// in the world), none when options().body_vertex_contact is false.
   std::vector<BodyVertexBarrier> body_vertex_barriers(const std::vector<PosedObstacle>& obstacles) const;
+  /// The normal damping and friction of one body-vertex barrier's pairs, with the node
+  /// contacts' coefficients (options().contact_damping_1_s, friction_parameters()).
+  BodyVertexDamping body_vertex_damping(BodyVertexBarrier bv) const;
 
   /// The self-contact barrier, or nullptr when options().self_collision is false.
   const SelfContactBarrier* self_contact() const { return self_contact_.get(); }

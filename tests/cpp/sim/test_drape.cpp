@@ -8,6 +8,7 @@
 
 #include "fabricdrape/common/error.hpp"
 #include "support/seed_fabrics.hpp"
+#include "support/shapes.hpp"
 
 using namespace fabricdrape;
 
@@ -174,4 +175,51 @@ TEST(Drape, MeshBodyVertexCannotPierceACoarseClothTriangle) {
               "%.3g mm, without %.3g mm\n", with * 1e3, without * 1e3);
   EXPECT_GE(with, kDefaultContactOffset_m * (1 - 1e-9));  // held above the apex
   EXPECT_LT(without, 0.0);                                 // pierced
+}
+
+TEST(Drape, ClothOnAMeshSphereTopVertexSettlesWithoutBouncing) {
+  // tests/python/test_obstacles.py's scene in C++: a 9 x 9 cloth (0.3 m) falls from 1 cm
+  // above a 5,120-face icosphere of radius 0.1 m whose top vertex (0, 0.2, 0) lies under
+  // the cloth's centre node. With the body-vertex pairs damped and frictional
+  // (body_vertex_damping.hpp) the centre must settle instead of bouncing on that vertex:
+  // over the second half of 0.3 s its height above the vertex varies by less than 0.5 mm
+  // (undamped, it bounced between 0.5 and 3.5 mm), and at 0.3 s it rests within the node
+  // barrier: offset < height <= offset + dhat (+ 0.1 mm for the vertex's share of the
+  // pairs, which may lift it slightly). Heights are sampled every 2 ms.
+  auto run = [](bool vertex_contact, double& lo, double& hi, double& last, long& steps) {
+    ClothModelOptions o;
+    o.body_vertex_contact = vertex_contact;
+    auto model = std::make_shared<ClothModel>(make_rectangle(0.3, 0.3, 9, 9),
+                                              std::vector<Fabric>{cotton_rayon()}, o);
+    const test::Shape ball = test::icosphere(4, 0.1, {0, 0.1, 0});
+    const double top = ball.V.col(1).maxCoeff();
+    Scene scene(model, flat(*model, top + 0.01));
+    scene.add_fixed_obstacle(MeshShape(ball.V, ball.F), at(0, 0, 0));
+    int centre = -1;
+    const Eigen::VectorXd x0 = flat(*model, 0.0);
+    for (int i = 0; i < model->num_nodes(); ++i)
+      if (std::hypot(x0[3 * i], x0[3 * i + 2]) < 1e-12) centre = i;
+    EXPECT_GE(centre, 0);
+    Drape drape(scene);
+    lo = 1e9, hi = -1e9;
+    for (int k = 1; k <= 150; ++k) {
+      drape.advance_to(0.002 * k);
+      const double h = drape.x()[3 * centre + 1] - top;
+      if (k > 75) lo = std::min(lo, h), hi = std::max(hi, h);
+      last = h;
+    }
+    steps = drape.stats().steps;
+  };
+  double lo_on, hi_on, last_on, lo_off, hi_off, last_off;
+  long steps_on, steps_off;
+  run(true, lo_on, hi_on, last_on, steps_on);
+  run(false, lo_off, hi_off, last_off, steps_off);
+  std::printf("[ mesh sphere ] centre height above the top vertex over 0.15-0.3 s: with body-vertex "
+              "contact %.3f-%.3f mm (range %.3f mm, %.3f mm at 0.3 s, %ld steps); without "
+              "%.3f-%.3f mm (%.3f mm at 0.3 s, %ld steps)\n",
+              lo_on * 1e3, hi_on * 1e3, (hi_on - lo_on) * 1e3, last_on * 1e3, steps_on,
+              lo_off * 1e3, hi_off * 1e3, last_off * 1e3, steps_off);
+  EXPECT_LT(hi_on - lo_on, 0.5e-3);
+  EXPECT_GT(last_on, kDefaultContactOffset_m);
+  EXPECT_LE(last_on, kDefaultContactOffset_m + kDefaultBarrierSupport_m + 1e-4);
 }
