@@ -8,7 +8,6 @@
 
 #include "fabricdrape/common/error.hpp"
 #include "support/seed_fabrics.hpp"
-#include "support/shapes.hpp"
 
 using namespace fabricdrape;
 
@@ -177,49 +176,48 @@ TEST(Drape, MeshBodyVertexCannotPierceACoarseClothTriangle) {
   EXPECT_LT(without, 0.0);                                 // pierced
 }
 
-TEST(Drape, ClothOnAMeshSphereTopVertexSettlesWithoutBouncing) {
-  // tests/python/test_obstacles.py's scene in C++: a 9 x 9 cloth (0.3 m) falls from 1 cm
-  // above a 5,120-face icosphere of radius 0.1 m whose top vertex (0, 0.2, 0) lies under
-  // the cloth's centre node. With the body-vertex pairs damped and frictional
-  // (body_vertex_damping.hpp) the centre must settle instead of bouncing on that vertex:
-  // over the second half of 0.3 s its height above the vertex varies by less than 0.5 mm
-  // (undamped, it bounced between 0.5 and 3.5 mm), and at 0.3 s it rests within the node
-  // barrier: offset < height <= offset + dhat (+ 0.1 mm for the vertex's share of the
-  // pairs, which may lift it slightly). Heights are sampled every 2 ms.
-  auto run = [](bool vertex_contact, double& lo, double& hi, double& last, long& steps) {
+TEST(Drape, ClothLandingOnAMeshVertexDoesNotBounce) {
+  // The spike scene above: the interior of a coarse cloth triangle lands on one body vertex
+  // (the apex) after a 2 cm fall (about 0.6 m/s). The body-vertex pairs' normal damping and
+  // friction (body_vertex_damping.hpp) make the landing inelastic: after the first
+  // approach to within 1.5 mm, the triangle's height above the apex (sampled every 2 ms
+  // over 0.3 s) rises by less than 0.5 mm above its lowest value so far. The control run,
+  // with contact damping and friction off (c = 0, mu = 0: the barrier alone, as before
+  // body_vertex_damping; the floor's node contacts lose theirs too), must rebound by more
+  // than 5 mm (measured 36.9 mm; 12.6 mm with only the pairs' dissipation removed), so the
+  // check can fail.
+  const double h = 0.05;
+  const Eigen::Vector3d apex(-0.15, h, -0.02);
+  auto rebound = [&](bool dissipative) {
     ClothModelOptions o;
-    o.body_vertex_contact = vertex_contact;
-    auto model = std::make_shared<ClothModel>(make_rectangle(0.3, 0.3, 9, 9),
+    o.self_collision = false;
+    o.body_vertex_contact = true;
+    if (!dissipative) {
+      o.contact_damping_1_s = 0.0;
+      o.friction = FrictionParameters{0.0, o.friction_eps_v_m_s};
+    }
+    auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
                                               std::vector<Fabric>{cotton_rayon()}, o);
-    const test::Shape ball = test::icosphere(4, 0.1, {0, 0.1, 0});
-    const double top = ball.V.col(1).maxCoeff();
-    Scene scene(model, flat(*model, top + 0.01));
-    scene.add_fixed_obstacle(MeshShape(ball.V, ball.F), at(0, 0, 0));
-    int centre = -1;
-    const Eigen::VectorXd x0 = flat(*model, 0.0);
-    for (int i = 0; i < model->num_nodes(); ++i)
-      if (std::hypot(x0[3 * i], x0[3 * i + 2]) < 1e-12) centre = i;
-    EXPECT_GE(centre, 0);
+    Scene scene(model, flat(*model, h + 0.02));
+    scene.add_fixed_obstacle(spike(apex.x(), apex.z(), 0.02, h), at(0, 0, 0));
+    scene.add_fixed_obstacle(Plane{}, at(0, 0, 0));
     Drape drape(scene);
-    lo = 1e9, hi = -1e9;
+    double lowest = 1e9, worst = 0.0;
+    bool touched = false;
     for (int k = 1; k <= 150; ++k) {
       drape.advance_to(0.002 * k);
-      const double h = drape.x()[3 * centre + 1] - top;
-      if (k > 75) lo = std::min(lo, h), hi = std::max(hi, h);
-      last = h;
+      const double y = height_below_cloth(*model, drape.x(), apex);
+      touched = touched || y < 1.5e-3;
+      if (!touched) continue;
+      lowest = std::min(lowest, y);
+      worst = std::max(worst, y - lowest);
     }
-    steps = drape.stats().steps;
+    EXPECT_TRUE(touched);
+    return worst;
   };
-  double lo_on, hi_on, last_on, lo_off, hi_off, last_off;
-  long steps_on, steps_off;
-  run(true, lo_on, hi_on, last_on, steps_on);
-  run(false, lo_off, hi_off, last_off, steps_off);
-  std::printf("[ mesh sphere ] centre height above the top vertex over 0.15-0.3 s: with body-vertex "
-              "contact %.3f-%.3f mm (range %.3f mm, %.3f mm at 0.3 s, %ld steps); without "
-              "%.3f-%.3f mm (%.3f mm at 0.3 s, %ld steps)\n",
-              lo_on * 1e3, hi_on * 1e3, (hi_on - lo_on) * 1e3, last_on * 1e3, steps_on,
-              lo_off * 1e3, hi_off * 1e3, last_off * 1e3, steps_off);
-  EXPECT_LT(hi_on - lo_on, 0.5e-3);
-  EXPECT_GT(last_on, kDefaultContactOffset_m);
-  EXPECT_LE(last_on, kDefaultContactOffset_m + kDefaultBarrierSupport_m + 1e-4);
+  const double with = rebound(true), without = rebound(false);
+  std::printf("[ landing ] rebound above the lowest height after touching the apex: with damping "
+              "and friction %.3f mm, barrier only %.3f mm\n", with * 1e3, without * 1e3);
+  EXPECT_LT(with, 0.5e-3);
+  EXPECT_GT(without, 5e-3);
 }
