@@ -57,7 +57,8 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
     p.add_argument("--body-vertex-contact", action="store_true",
                    help="also keep mesh-body vertices out of the cloth's triangles, so a body "
                         "cannot poke through a coarse cloth between its nodes (experimental, "
-                        "off by default: frictionless and undamped, see docs/engine.md)")
+                        "off by default: a coarse cloth then rests a few mm above a curved mesh body, see "
+                        "docs/engine.md)")
     p.add_argument("--no-render", action="store_true", help="skip final.png / anim.gif")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
