@@ -175,3 +175,49 @@ TEST(Drape, MeshBodyVertexCannotPierceACoarseClothTriangle) {
   EXPECT_GE(with, kDefaultContactOffset_m * (1 - 1e-9));  // held above the apex
   EXPECT_LT(without, 0.0);                                 // pierced
 }
+
+TEST(Drape, ClothLandingOnAMeshVertexDoesNotBounce) {
+  // The spike scene above: the interior of a coarse cloth triangle lands on one body vertex
+  // (the apex) after a 2 cm fall (about 0.6 m/s). The body-vertex pairs' normal damping and
+  // friction (body_vertex_damping.hpp) make the landing inelastic: after the first
+  // approach to within 1.5 mm, the triangle's height above the apex (sampled every 2 ms
+  // over 0.3 s) rises by less than 0.5 mm above its lowest value so far. The control run,
+  // with contact damping and friction off (c = 0, mu = 0: the barrier alone, as before
+  // body_vertex_damping; the floor's node contacts lose theirs too), must rebound by more
+  // than 5 mm (measured 36.9 mm; 12.6 mm with only the pairs' dissipation removed), so the
+  // check can fail.
+  const double h = 0.05;
+  const Eigen::Vector3d apex(-0.15, h, -0.02);
+  auto rebound = [&](bool dissipative) {
+    ClothModelOptions o;
+    o.self_collision = false;
+    o.body_vertex_contact = true;
+    if (!dissipative) {
+      o.contact_damping_1_s = 0.0;
+      o.friction = FrictionParameters{0.0, o.friction_eps_v_m_s};
+    }
+    auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
+                                              std::vector<Fabric>{cotton_rayon()}, o);
+    Scene scene(model, flat(*model, h + 0.02));
+    scene.add_fixed_obstacle(spike(apex.x(), apex.z(), 0.02, h), at(0, 0, 0));
+    scene.add_fixed_obstacle(Plane{}, at(0, 0, 0));
+    Drape drape(scene);
+    double lowest = 1e9, worst = 0.0;
+    bool touched = false;
+    for (int k = 1; k <= 150; ++k) {
+      drape.advance_to(0.002 * k);
+      const double y = height_below_cloth(*model, drape.x(), apex);
+      touched = touched || y < 1.5e-3;
+      if (!touched) continue;
+      lowest = std::min(lowest, y);
+      worst = std::max(worst, y - lowest);
+    }
+    EXPECT_TRUE(touched);
+    return worst;
+  };
+  const double with = rebound(true), without = rebound(false);
+  std::printf("[ landing ] rebound above the lowest height after touching the apex: with damping "
+              "and friction %.3f mm, barrier only %.3f mm\n", with * 1e3, without * 1e3);
+  EXPECT_LT(with, 0.5e-3);
+  EXPECT_GT(without, 5e-3);
+}
