@@ -41,7 +41,7 @@ import numpy as np  # noqa: E402
 from fabricdrape import _core, obstacles  # noqa: E402
 from fabricdrape.drape import DrapeScene, run  # noqa: E402
 from fabricdrape.errors import InvalidInputError  # noqa: E402
-from fabricdrape.pressure import contact_pressure, write_pressure_ply  # noqa: E402
+from fabricdrape.pressure import pressure_from_run, write_pressure_ply  # noqa: E402
 from fabricdrape.scripts import (add_common_arguments, add_mannequin_argument,  # noqa: E402
                                  engine_from, fabric_from, main_guard, mannequin_from, out_dir)
 
@@ -147,9 +147,7 @@ def main(argv=None) -> int:
         def finish(r, out):
             """pressure.ply and the force balance on the body (fabricdrape/pressure.py)."""
             x = np.asarray(r.drape.x)
-            posed = r.drape.obstacles()  # the body is the scene's only obstacle
-            fc = np.asarray(r.model.contact_forces(x, np.asarray(r.drape.v), posed[:1]))
-            pm = contact_pressure(body_ob.shape.tree, x.reshape(-1, 3), fc.reshape(-1, 3))
+            pm = pressure_from_run(r, body_ob.shape.tree)  # the body is obstacle 0
             if out:
                 write_pressure_ply(out / "pressure.ply", V, mannequin.faces, pm)
             m = np.asarray(r.model.masses_kg)

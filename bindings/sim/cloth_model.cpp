@@ -86,12 +86,19 @@ void define_cloth_model(py::module_& m) {
       }, py::arg("x_m"), py::arg("v_m_s"), py::arg("obstacles"),
            "total force on the nodes (3 #V, N); x must be admissible")
       .def("contact_forces", [](const ClothModel& c, const Eigen::VectorXd& x,
-                                const Eigen::VectorXd& v, const std::vector<PosedObstacle>& obst) {
+                                const Eigen::VectorXd& v, const std::vector<PosedObstacle>& obst,
+                                bool body_vertex_pairs) {
         Eigen::VectorXd F;
-        c.contact_forces(x, v, obst, F);
+        c.contact_forces(x, v, obst, F, body_vertex_pairs);
         return F;
       }, py::arg("x_m"), py::arg("v_m_s"), py::arg("obstacles"),
-           "barrier + friction + contact damping force on the nodes (3 #V, N)")
+           py::arg("body_vertex_pairs") = true,
+           "barrier + friction + contact damping force on the nodes (3 #V, N); with "
+           "body_vertex_pairs=False the node contacts' only")
+      .def("body_vertex_reactions_N", &ClothModel::body_vertex_reactions_N, py::arg("x_m"),
+           py::arg("v_m_s"), py::arg("obstacles"),
+           "per obstacle: force of the cloth on each mesh-body vertex through the body-vertex "
+           "pairs (P x 3, N; 0 x 3 for other obstacles)")
       .def_property_readonly("self_collision", [](const ClothModel& c) {
         return c.self_contact() != nullptr;
       })

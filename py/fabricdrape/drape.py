@@ -48,7 +48,7 @@ class EngineOptions:
     alpha_1_s: float = 0.5             #: mass-proportional (air) damping, 1/s
     membrane_beta_s: float = 1e-4      #: membrane strain-rate damping, s
     self_collision: bool = True        #: cloth-cloth barrier + continuous collision detection
-    body_vertex_contact: bool = False  #: mesh-body vertices vs cloth triangles (experimental)
+    body_vertex_contact: bool = True   #: mesh-body vertices vs cloth triangles (docs/engine.md)
     rest_speed_m_s: float = 2e-3       #: at rest: RMS node speed below this, m/s
     rest_force: float = 2e-2           #: at rest: max |F_i| / (m_i g + |contact_i|) below this
     # The settling phase of to-rest runs (docs/engine.md, "At rest"):

@@ -15,13 +15,20 @@ Definition (what ``contact_pressure`` computes, in this order):
 2. ``f_n,i`` is shared among the three vertices of the closest body triangle by the
    barycentric weights of the closest point (``TriangleMeshTree.closest_points``), so the
    sum of the shares is ``f_n,i``.
-3. Each vertex's share sum is divided by the vertex's area ``A_v`` = 1/3 of the areas of its
+3. With body-vertex contact (the default for mesh bodies, docs/engine.md), the body's
+   vertices also press on the cloth's triangles directly: the cloth's force on vertex v
+   through those pairs, ``g_v`` (``ClothModel.body_vertex_reactions_N``), adds
+   ``f_n,v = max(-g_v . n_v, 0)`` to the vertex's share, with ``n_v`` the area-weighted
+   vertex normal (outward for a closed body); a negative part is dropped and reported as in
+   step 1. The node forces of step 1 are then the node contacts' alone
+   (``contact_forces(..., body_vertex_pairs=False)``), so nothing is counted twice.
+4. Each vertex's share sum is divided by the vertex's area ``A_v`` = 1/3 of the areas of its
    adjacent triangles (the lumped, "barycentric cell" area), giving ``p_v`` in Pa.
 
 So the integral of the pressure over the body, with the same lumped quadrature (equal to the
 exact integral of the piecewise-linear interpolant of p_v, since a linear function's
 integral over a triangle is its area times the mean of its corner values), is exactly the
-total normal force: ``sum_v p_v A_v = sum_i f_n,i``. ``p_v >= 0``, and it is 0 on vertices
+total normal force: ``sum_v p_v A_v = sum_i f_n,i + sum_v f_n,v``. ``p_v >= 0``, and it is 0 on vertices
 that no pressing node is closest to. The pressure is a nodal quantity: its resolution is the cloth's
 node spacing, so a single vertex under a node carries that node's whole force over the
 vertex's area (finer body than cloth -> spiky map; compare totals, not peaks).
@@ -49,13 +56,18 @@ class PressureMap:
     node_normal_force_N: np.ndarray   #: (#N,) max(f_i . n_i, 0) per cloth node, N
     node_normal_m: np.ndarray         #: (#N, 3) body outward normal at each node's closest point
     contact_force_N: np.ndarray       #: (3,) sum of the full contact forces f_i, N
-    contact_force_abs_sum_N: float = 0.0  #: sum_i |f_i|, N (scale of the force balance)
-    dropped_tensile_force_N: float = 0.0  #: sum of the negative f_i . n_i left out, N (<= 0)
+    contact_force_abs_sum_N: float = 0.0  #: sum_i |f_i| + sum_v |g_v|, N (scale of the balance)
+    dropped_tensile_force_N: float = 0.0  #: sum of the negative normal parts left out, N (<= 0)
+    #: (#Vb,) f_n,v of the body-vertex pairs per body vertex, N (zeros without them)
+    vertex_normal_force_N: np.ndarray | None = None
+    #: (#Vb, 3) the area-weighted outward vertex normals n_v used for them
+    vertex_normal_m: np.ndarray | None = None
 
     @property
     def total_normal_force_N(self) -> float:
-        """sum_i f_n,i (N): equal to integral_pressure_N by construction."""
-        return float(self.node_normal_force_N.sum())
+        """sum_i f_n,i + sum_v f_n,v (N): equal to integral_pressure_N by construction."""
+        extra = 0.0 if self.vertex_normal_force_N is None else float(self.vertex_normal_force_N.sum())
+        return float(self.node_normal_force_N.sum()) + extra
 
     @property
     def integral_pressure_N(self) -> float:
@@ -64,8 +76,12 @@ class PressureMap:
 
     @property
     def normal_force_vector_N(self) -> np.ndarray:
-        """(3,) sum_i f_n,i n_i (N): the resultant of the pressure alone (no friction)."""
-        return (self.node_normal_force_N[:, None] * self.node_normal_m).sum(axis=0)
+        """(3,) sum_i f_n,i n_i + sum_v f_n,v n_v (N): the resultant of the pressure alone (no
+        friction), the body's push on the cloth."""
+        out = (self.node_normal_force_N[:, None] * self.node_normal_m).sum(axis=0)
+        if self.vertex_normal_force_N is not None:
+            out = out + (self.vertex_normal_force_N[:, None] * self.vertex_normal_m).sum(axis=0)
+        return out
 
     @property
     def contact_area_m2(self) -> float:
@@ -98,11 +114,29 @@ def vertex_areas_m2(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     return out
 
 
-def contact_pressure(tree, x_m: np.ndarray, contact_force_N: np.ndarray) -> PressureMap:
+def vertex_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(#V, 3) unit area-weighted vertex normals of (V, F) (the sum of the adjacent face
+    normals times their areas, normalised; outward for a consistently oriented closed
+    mesh); zero for a vertex in no triangle."""
+    V = np.asarray(V, float)
+    F = np.asarray(F, np.int64)
+    fa = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])  # 2 x area x face normal
+    out = np.zeros_like(V)
+    for k in range(3):
+        np.add.at(out, F[:, k], fa)
+    norm = np.linalg.norm(out, axis=1)
+    return np.divide(out, norm[:, None], out=np.zeros_like(out), where=norm[:, None] > 0)
+
+
+def contact_pressure(tree, x_m: np.ndarray, contact_force_N: np.ndarray,
+                     vertex_force_N: np.ndarray | None = None) -> PressureMap:
     """Pressure per vertex of the body in ``tree`` (a ``_core.TriangleMeshTree`` in the world
     frame, e.g. ``obstacles.mesh_body(...).shape.tree`` for a body placed at the origin) from
     cloth node positions ``x_m`` (#N x 3, m) and their contact forces ``contact_force_N``
-    (#N x 3, N, the body's force on the nodes). Nodes without force contribute nothing."""
+    (#N x 3, N, the body's force on the nodes; with body-vertex contact the node contacts'
+    only), plus, if given, ``vertex_force_N`` (#Vb x 3, N): the cloth's force on each body
+    vertex through the body-vertex pairs (module docstring, step 3). Nodes without force
+    contribute nothing. ``pressure_from_run`` gathers both from a run."""
     x = np.asarray(x_m, float).reshape(-1, 3)
     f = np.asarray(contact_force_N, float).reshape(-1, 3)
     if x.shape != f.shape or not (np.all(np.isfinite(x)) and np.all(np.isfinite(f))):
@@ -110,6 +144,12 @@ def contact_pressure(tree, x_m: np.ndarray, contact_force_N: np.ndarray) -> Pres
                                 "must be finite with the same shape (#N x 3)")
     V = np.asarray(tree.V, float)
     F = np.asarray(tree.F, np.int64)
+    g = None
+    if vertex_force_N is not None:
+        g = np.asarray(vertex_force_N, float).reshape(-1, 3)
+        if g.shape != V.shape or not np.all(np.isfinite(g)):
+            raise InvalidInputError(f"contact_pressure: vertex_force_N {g.shape} must be finite "
+                                    f"with one row per body vertex ({V.shape[0]} x 3)")
     area = vertex_areas_m2(V, F)
     fn = np.zeros(len(x))
     normals = np.zeros_like(x)
@@ -135,8 +175,29 @@ def contact_pressure(tree, x_m: np.ndarray, contact_force_N: np.ndarray) -> Pres
             np.add.at(share, tri[:, k], w[:, k] * fn[loaded])
         # A vertex with no area belongs to no triangle and so receives no share.
         np.divide(share, area, out=pressure, where=area > 0)
-    return PressureMap(pressure, area, fn, normals, f.sum(axis=0),
-                       float(np.linalg.norm(f, axis=1).sum()), dropped)
+    fv, nv, total, abs_sum = None, None, f.sum(axis=0), float(np.linalg.norm(f, axis=1).sum())
+    if g is not None:
+        nv = vertex_normals(V, F)
+        raw_v = -np.einsum("ij,ij->i", g, nv)  # the body's push on the cloth along n_v
+        dropped += float(raw_v[raw_v < 0].sum())
+        fv = np.where(area > 0, np.maximum(raw_v, 0.0), 0.0)
+        pressure += np.divide(fv, area, out=np.zeros(len(V)), where=area > 0)
+        total = total - g.sum(axis=0)  # the pairs' force on the cloth is -g
+        abs_sum += float(np.linalg.norm(g, axis=1).sum())
+    return PressureMap(pressure, area, fn, normals, total, abs_sum, dropped, fv, nv)
+
+
+def pressure_from_run(run, tree, obstacle_index: int = 0) -> PressureMap:
+    """The pressure of a ``fabricdrape.drape.Run`` (its current state) on its mesh obstacle
+    ``obstacle_index``, whose surface is ``tree`` (world frame): the node contacts' forces
+    with that obstacle alone plus its body-vertex pairs' reactions (module docstring)."""
+    x = np.asarray(run.drape.x)
+    v = np.asarray(run.drape.v)
+    posed = run.drape.obstacles()[obstacle_index:obstacle_index + 1]
+    fc = np.asarray(run.model.contact_forces(x, v, posed, body_vertex_pairs=False))
+    g = np.asarray(run.model.body_vertex_reactions_N(x, v, posed)[0])
+    return contact_pressure(tree, x.reshape(-1, 3), fc.reshape(-1, 3),
+                            g if g.shape[0] else None)
 
 
 def write_pressure_ply(path: str | Path, V: np.ndarray, F: np.ndarray, pm: PressureMap) -> None:

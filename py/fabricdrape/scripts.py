@@ -54,11 +54,11 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
     p.add_argument("--no-self-collision", action="store_true",
                    help="let the cloth pass through itself (default: self-collision on, "
                         "with continuous collision detection of every step)")
-    p.add_argument("--body-vertex-contact", action="store_true",
-                   help="also keep mesh-body vertices out of the cloth's triangles, so a body "
-                        "cannot poke through a coarse cloth between its nodes (experimental, "
-                        "off by default: a coarse cloth then rests a few mm above a curved mesh body, see "
-                        "docs/engine.md)")
+    p.add_argument("--body-vertex-contact", action=argparse.BooleanOptionalAction, default=True,
+                   help="keep mesh-body vertices out of the cloth's triangles, so a body cannot "
+                        "poke through a coarse cloth between its nodes (default: on; a coarse "
+                        "cloth then rests a few mm above a curved mesh body, where its flat "
+                        "triangles clear the body's vertices, see docs/engine.md)")
     p.add_argument("--no-render", action="store_true", help="skip final.png / anim.gif")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 

@@ -66,11 +66,18 @@ def test_cloth_drops_onto_a_mesh_sphere_body_and_rests_on_top(tmp_path):
           f"rms speed {m['rms_speed_m_s']:.3g} m/s")
     assert m["status"] == "ok"
     assert m["max_penetration_m"] == 0.0
-    # resting on the top: phi - t in (0, dhat] at the centre node (t = contact offset)
+    # Resting on the top. With body-vertex contact (the default) the flat triangles around the
+    # centre must clear the sphere's vertices under their interiors, so the centre node sits
+    # up to the depth of the longest edge's chord, L^2 / (8 r), above its node barrier:
+    # phi - t in (0, dhat + L^2 / (8 r)] (t = contact offset; L = the 0.053 m diagonal,
+    # 3.5 mm).
+    longest_edge = np.hypot(0.3 / 8, 0.3 / 8)
+    sag = longest_edge**2 / (8 * r)
     posed = _core.PosedObstacle(ob.shape, ob.pose)
     gap = posed.distance_m(res.V[centre]) - offset
-    assert 0.0 < gap <= dhat, gap
-    assert res.V[centre, 1] - top_y < offset + dhat + 1e-4
+    print(f"[ measured ] centre node gap {1e3 * gap:.3f} mm (bound {1e3 * (dhat + sag):.3f} mm)")
+    assert 0.0 < gap <= dhat + sag, gap
+    assert res.V[centre, 1] - top_y < offset + dhat + sag + 1e-4
     # it wrapped: the corners hang well below the top
     assert res.V[:, 1].min() < top_y - 0.03
     assert wall < 60.0

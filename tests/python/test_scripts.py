@@ -61,3 +61,17 @@ def test_bad_input_is_one_clear_line(tmp_path, args, message):
     assert message in r.stderr, r.stderr
     assert "Traceback" not in r.stderr
     assert not (tmp_path / "x" / "final.obj").exists()
+
+
+def test_body_vertex_contact_is_on_by_default_and_can_be_turned_off():
+    """Body-vertex contact is the default in the engine and the scripts; the flag turns it off."""
+    import argparse
+
+    from fabricdrape.drape import EngineOptions
+    from fabricdrape.scripts import add_common_arguments
+    assert EngineOptions().body_vertex_contact is True
+    p = argparse.ArgumentParser()
+    add_common_arguments(p, fabric="silk", time_s=1.0)
+    assert p.parse_args([]).body_vertex_contact is True
+    assert p.parse_args(["--no-body-vertex-contact"]).body_vertex_contact is False
+    assert p.parse_args(["--body-vertex-contact"]).body_vertex_contact is True

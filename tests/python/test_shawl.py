@@ -18,8 +18,8 @@ import pytest
 from fabricdrape import _core, fabrics, load_body, obstacles
 from fabricdrape.drape import DrapeScene, EngineOptions, run
 from fabricdrape.errors import InvalidInputError
-from fabricdrape.pressure import (contact_pressure, read_pressure_ply, vertex_areas_m2,
-                                  write_pressure_ply)
+from fabricdrape.pressure import (pressure_from_run, read_pressure_ply,
+                                  vertex_areas_m2, write_pressure_ply)
 from fabricdrape.scripts import mannequin_from, parse_mannequin
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -77,15 +77,20 @@ def test_shawl_fast_run_writes_outputs_and_pressure(tmp_path):
     assert m["pressure"]["total_normal_force_N"] > 0  # the cloth has landed
     # Pressure only where the cloth touches: every loaded vertex belongs to a body triangle
     # closest to a cloth node within the contact range (dhat + offset, from config.json)
-    # of the body; everywhere else exactly 0.
-    x = np.loadtxt([l[2:] for l in (out / "final.obj").read_text().splitlines()
-                    if l.startswith("v ")]).reshape(-1, 3)
+    # of the body, or lies itself within that range of a cloth triangle (the body-vertex
+    # pairs, which reach offset + dhat / 2); everywhere else exactly 0.
+    obj = (out / "final.obj").read_text().splitlines()
+    x = np.loadtxt([l[2:] for l in obj if l.startswith("v ")]).reshape(-1, 3)
+    Fc = np.array([[int(w.split("/")[0]) - 1 for w in l.split()[1:4]] for l in obj
+                   if l.startswith("f ")], np.int32)
     tree = _core.TriangleMeshTree(V, F.astype(np.int32))
     cp = tree.closest_points(x)
     reach = cfg["contact"]["dhat_m"] + cfg["contact"]["thickness_m"]
     near = np.asarray(cp.distance) <= reach + 1e-9
     touched = np.zeros(len(V), bool)
     touched[F[np.asarray(cp.triangle)[near]].ravel()] = True
+    cloth = _core.TriangleMeshTree(x, Fc)
+    touched |= np.asarray(cloth.closest_points(np.ascontiguousarray(V)).distance) <= reach + 1e-9
     assert np.all(p[~touched] == 0.0)
     assert np.count_nonzero(p > 0) > 0
     assert np.all(p >= 0.0)  # tensile (damping) components are dropped, and reported
@@ -152,8 +157,7 @@ def test_pressure_of_a_sheet_at_rest_is_its_weight(tmp_path):
     assert res.metrics["at_rest"], res.metrics
     r = res.final
     x, v = np.asarray(r.drape.x), np.asarray(r.drape.v)
-    fc = np.asarray(r.model.contact_forces(x, v, r.drape.obstacles())).reshape(-1, 3)
-    pm = contact_pressure(ob.shape.tree, x.reshape(-1, 3), fc)
+    pm = pressure_from_run(r, ob.shape.tree)
     m = np.asarray(r.model.masses_kg)
     g = 9.80665
     W = m.sum() * g

@@ -112,6 +112,11 @@ inline Eigen::Matrix<double, 9, 6> translation_free_basis() {
 void project_to_psd(MembraneEnergy::ElementHessian& H) {
   const Eigen::Matrix<double, 9, 6> U = translation_free_basis();  // 54 stores, no state
   const Eigen::Matrix<double, 6, 6> K = U.transpose() * H * U;
+  // Most compressed triangles are still positive definite (the material term outweighs the
+  // negative geometric stiffness): a 6 x 6 Cholesky (~100 flops) proves it and skips the
+  // eigendecomposition (~40x the cost). A singular PSD K fails it and is projected, which
+  // leaves it unchanged.
+  if (Eigen::LLT<Eigen::Matrix<double, 6, 6>>(K).info() == Eigen::Success) return;
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> es(K);
   Eigen::Matrix<double, 6, 1> lambda = es.eigenvalues();
   if (lambda.minCoeff() >= 0.0) return;

@@ -209,7 +209,7 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
 void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
                                 const Eigen::Ref<const Eigen::VectorXd>& v,
                                 const std::vector<PosedObstacle>& obstacles,
-                                Eigen::VectorXd& out) const {
+                                Eigen::VectorXd& out, bool body_vertex_pairs) const {
   out.setZero(x.size());
   if (obstacles.empty()) return;
   const ContactBarrier b = barrier(obstacles);
@@ -219,6 +219,7 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   out = -out;
   CoulombFriction(b, friction_).add_force(x, v, cs, out);
   ContactDamping(b, options_.contact_damping_1_s).add_force(x, v, cs, out);
+  if (!body_vertex_pairs) return;
   // Body vertices on cloth triangles: the barrier, its normal damping and friction on the
   // triangle's nodes (their reaction, per obstacle, is then taken at the nodes: the same
   // force, a moment arm off by at most a triangle's size).
@@ -232,6 +233,19 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
     body_vertex_damping(std::move(bv)).add_force(x, v, pairs, out);
   }
   out -= g;
+}
+
+std::vector<BodyVertexContact::Points> ClothModel::body_vertex_reactions_N(
+    const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
+    const std::vector<PosedObstacle>& obstacles) const {
+  std::vector<BodyVertexContact::Points> out(obstacles.size(), BodyVertexContact::Points(0, 3));
+  for (BodyVertexBarrier& bv : body_vertex_barriers(obstacles)) {
+    BodyVertexContact::Points f = bv.barrier.point_forces_N(x);
+    const size_t o = static_cast<size_t>(bv.obstacle);
+    f += body_vertex_damping(std::move(bv)).point_forces_N(x, v);
+    out[o] = std::move(f);
+  }
+  return out;
 }
 
 BodyVertexDamping ClothModel::body_vertex_damping(BodyVertexBarrier bv) const {

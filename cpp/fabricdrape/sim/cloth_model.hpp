@@ -91,8 +91,8 @@ struct ClothModelOptions {
   /// node contacts' normal damping (contact_damping_1_s) and friction (friction) on its
   /// pairs (contact/body_vertex_damping.hpp). Without it only cloth nodes are kept out of a
   /// body, and a body feature narrower than a cloth triangle (a shoulder under 6 cm edges)
-  /// pokes through between them.
-  bool body_vertex_contact = false;
+  /// pokes through between them. On by default.
+  bool body_vertex_contact = true;
 };
 
 /// Support of the body-vertex barrier as a fraction of the obstacle barrier's dhat (see
@@ -213,10 +213,23 @@ class ClothModel {
               Eigen::VectorXd* contact_force_N = nullptr,
               const SelfContactCandidates* self_candidates = nullptr) const;
 
-  /// Contact (barrier) + friction force of `obstacles` on the nodes (3 #V, N), into `out`.
+  /// Contact (barrier) + friction + contact damping force of `obstacles` on the nodes
+  /// (3 #V, N), into `out`: the node contacts' and, with body-vertex contact, the mesh-body
+  /// vertex pairs' (on their triangles' nodes). With `body_vertex_pairs` false only the node
+  /// contacts' (what the pressure map spreads over the body from each node's closest point;
+  /// the pairs' share is body_vertex_reactions_N, already at the body vertices).
   void contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                       const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
-                      const std::vector<PosedObstacle>& obstacles, Eigen::VectorXd& out) const;
+                      const std::vector<PosedObstacle>& obstacles, Eigen::VectorXd& out,
+                      bool body_vertex_pairs = true) const;
+
+  /// Per obstacle, the force the cloth exerts on each vertex of a mesh body through the
+  /// body-vertex pairs (barrier + normal damping + friction; P x 3, N, the reaction of the
+  /// pairs' force on the nodes), and a 0 x 3 matrix for other obstacles or without
+  /// body-vertex contact. Requires admissible(x).
+  std::vector<BodyVertexContact::Points> body_vertex_reactions_N(
+      const Eigen::Ref<const Eigen::VectorXd>& x_m, const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
+      const std::vector<PosedObstacle>& obstacles) const;
 
   /// K = dF/dx (N/m) and C = dF/dv (N s/m) as triplets (3 #V square), exact or the Newton
   /// approximation (JacobianKind). Every node's 3x3 diagonal block is present (zeros

@@ -176,6 +176,40 @@ TEST(Drape, MeshBodyVertexCannotPierceACoarseClothTriangle) {
   EXPECT_LT(without, 0.0);                                 // pierced
 }
 
+TEST(Drape, BodyVertexReactionsBalanceThePairsForceOnTheNodes) {
+  // The spike scene above, after the cloth has landed on the apex (0.3 s): the force the
+  // cloth exerts on the body's vertices through the body-vertex pairs is exactly minus the
+  // pairs' force on the cloth's nodes (Newton's third law), which is the difference between
+  // contact_forces with and without the pairs. It must be non-zero and press the apex down.
+  const double h = 0.05;
+  ClothModelOptions o;
+  o.self_collision = false;
+  o.body_vertex_contact = true;
+  auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
+                                            std::vector<Fabric>{cotton_rayon()}, o);
+  Scene scene(model, flat(*model, h + 0.02));
+  scene.add_fixed_obstacle(spike(-0.15, -0.02, 0.02, h), at(0, 0, 0));
+  scene.add_fixed_obstacle(Plane{}, at(0, 0, 0));
+  Drape drape(scene);
+  drape.advance_to(0.3);
+  const std::vector<PosedObstacle> obst = drape.obstacles();
+  Eigen::VectorXd all, nodes_only;
+  model->contact_forces(drape.x(), drape.v(), obst, all, true);
+  model->contact_forces(drape.x(), drape.v(), obst, nodes_only, false);
+  const std::vector<BodyVertexContact::Points> R = model->body_vertex_reactions_N(drape.x(), drape.v(), obst);
+  ASSERT_EQ(R.size(), 2u);
+  EXPECT_EQ(R[1].rows(), 0);  // the plane has no vertices
+  Eigen::Vector3d on_nodes = Eigen::Vector3d::Zero();
+  const Eigen::VectorXd pair_part = all - nodes_only;
+  for (Eigen::Index i = 0; i < pair_part.size() / 3; ++i) on_nodes += pair_part.segment<3>(3 * i);
+  const Eigen::Vector3d on_body = R[0].colwise().sum().transpose();
+  std::printf("[ reactions ] pairs' force on the nodes (%.4g, %.4g, %.4g) N, on the body (%.4g, %.4g, %.4g) N\n",
+              on_nodes.x(), on_nodes.y(), on_nodes.z(), on_body.x(), on_body.y(), on_body.z());
+  ASSERT_GT(on_nodes.y(), 0.0);  // the apex holds the cloth up
+  EXPECT_LT(on_body.y(), 0.0);   // and the cloth presses the apex down
+  EXPECT_LE((on_nodes + on_body).norm(), 1e-9 * on_nodes.norm());
+}
+
 TEST(Drape, ClothLandingOnAMeshVertexDoesNotBounce) {
   // The spike scene above: the interior of a coarse cloth triangle lands on one body vertex
   // (the apex) after a 2 cm fall (about 0.6 m/s). The body-vertex pairs' normal damping and
