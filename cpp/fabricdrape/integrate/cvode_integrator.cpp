@@ -323,6 +323,8 @@ struct CvodeIntegrator::Impl {
        << format_number(t_cur) << " s (step size tried " << format_number(h_cur)
        << " s, last accepted step " << format_number(h_last) << " s)";
     if (!last_cvode_message.empty()) os << ": " << last_cvode_message;
+    const std::string refusal = problem.last_refusal();
+    if (!refusal.empty()) os << " (last refused trial state: " << refusal << ")";
     os << ". The integrator keeps the last accepted state, t = " << format_number(t) << " s.";
     throw SimulationError(os.str());
   }

@@ -41,8 +41,10 @@ struct ImplicitEuler::Impl {
   }
 
   [[noreturn]] void fail(double h, const std::string& why) const {
+    const std::string refusal = problem.last_refusal();
     throw SimulationError("ImplicitEuler step from t = " + format_number(t) +
                           " s with h = " + format_number(h) + " s failed: " + why +
+                          (refusal.empty() ? "" : " (last refused trial state: " + refusal + ")") +
                           ". The integrator keeps the last accepted state, t = " +
                           format_number(t) + " s.");
   }

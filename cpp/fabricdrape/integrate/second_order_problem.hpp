@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <string>
 
 namespace fabricdrape {
 
@@ -84,6 +85,10 @@ class SecondOrderProblem {
   /// the integrator must evaluate them again before the next Newton iteration rather than
   /// reuse them as CVODE's heuristics would. Default: never.
   virtual bool jacobian_stale() const { return false; }
+
+  /// Why the last refused trial state (ForceStatus::inadmissible, or admissible() false)
+  /// was refused, for the integrators' failure messages; empty if the problem does not say.
+  virtual std::string last_refusal() const { return {}; }
 };
 
 }  // namespace fabricdrape

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
+
+#include "fabricdrape/common/error.hpp"
 
 namespace fabricdrape {
 
@@ -33,17 +37,35 @@ bool ClothProblem::load(SimTK::State& s, double t, const Eigen::Ref<const Eigen:
   return scene_.cloth().admissible(s);
 }
 
+ForceStatus ClothProblem::refuse(std::string why) {
+  ++inadmissible_;
+  last_refusal_ = std::move(why);
+  return ForceStatus::inadmissible;
+}
+
+namespace {
+constexpr const char* kOutside =
+    "a node within an obstacle's contact offset, a cloth or body-vertex gap <= 0, or a "
+    "non-finite value";
+}  // namespace
+
 bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                               const Eigen::Ref<const Eigen::VectorXd>& v) {
-  if (!load(work_, t, x, v)) {
-    ++inadmissible_;
+  try {
+    if (!load(work_, t, x, v)) {
+      refuse(kOutside);
+      return false;
+    }
+    if (scene_.model().path_admissible(accepted_x_, x, accepted_obstacles_,
+                                       scene_.cloth().posed_obstacles(work_),
+                                       scene_.cloth().self_candidate_cache(work_)))
+      return true;
+  } catch (const SimulationError& e) {
+    refuse(e.what());
     return false;
   }
-  if (scene_.model().path_admissible(accepted_x_, x, accepted_obstacles_,
-                                     scene_.cloth().posed_obstacles(work_),
-                                     scene_.cloth().self_candidate_cache(work_)))
-    return true;
-  ++inadmissible_;
+  refuse("the straight path from the last accepted state passes through an obstacle or "
+         "the cloth (continuous collision detection)");
   ++ccd_refusals_;
   return false;
 }
@@ -51,23 +73,32 @@ bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>&
 ForceStatus ClothProblem::forces(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                                  const Eigen::Ref<const Eigen::VectorXd>& v,
                                  Eigen::Ref<Eigen::VectorXd> F) {
-  if (!load(work_, t, x, v)) {
-    ++inadmissible_;
-    return ForceStatus::inadmissible;
+  try {
+    if (!load(work_, t, x, v)) return refuse(kOutside);
+    scene_.system().realize(work_, SimTK::Stage::Acceleration);
+    F = scene_.cloth().forces(work_);
+  } catch (const SimulationError& e) {
+    return refuse(e.what());
   }
-  scene_.system().realize(work_, SimTK::Stage::Acceleration);
-  F = scene_.cloth().forces(work_);
-  return F.allFinite() ? ForceStatus::ok : ForceStatus::inadmissible;
+  return F.allFinite() ? ForceStatus::ok : refuse("non-finite forces");
 }
 
 ForceStatus ClothProblem::force_jacobians(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                                           const Eigen::Ref<const Eigen::VectorXd>& v,
                                           Eigen::SparseMatrix<double>& K,
                                           Eigen::SparseMatrix<double>& C) {
-  if (!load(work_, t, x, v)) {
-    ++inadmissible_;
-    return ForceStatus::inadmissible;
+  try {
+    return assemble_jacobians(t, x, v, K, C);
+  } catch (const SimulationError& e) {
+    return refuse(e.what());
   }
+}
+
+ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                             const Eigen::Ref<const Eigen::VectorXd>& v,
+                                             Eigen::SparseMatrix<double>& K,
+                                             Eigen::SparseMatrix<double>& C) {
+  if (!load(work_, t, x, v)) return refuse(kOutside);
   // The integrators only need a Newton matrix (JacobianKind::newton: SPD and sparse).
   // The membrane's terms go straight into the block pattern (MembraneAssembly): measured on
   // Example 1's 50 x 50 cloth, one Newton Jacobian took 37-40 ms through triplets and

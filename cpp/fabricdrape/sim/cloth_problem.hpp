@@ -5,6 +5,8 @@
 
 #include <Simbody.h>
 
+#include <string>
+
 #include "fabricdrape/integrate/second_order_problem.hpp"
 #include "fabricdrape/sim/block_pattern.hpp"
 #include "fabricdrape/sim/membrane_assembly.hpp"
@@ -47,6 +49,13 @@ class ClothProblem : public SecondOrderProblem {
   /// (stiffness_changed() says why only that direction).
   bool jacobian_stale() const override { return stale_; }
 
+  /// A trial state at which the model cannot be evaluated (SimulationError: a collapsed
+  /// triangle or hinge, a fold at the bending hinge's limit, a body vertex through a
+  /// triangle) is refused like a penetrating one, so the integrator retries with a smaller
+  /// step instead of stopping; this is the error's message (or why the last refused state
+  /// was refused otherwise), which the integrator's own failure message quotes.
+  std::string last_refusal() const override { return last_refusal_; }
+
   /// The State at the last accepted step (or the initial one); realize it as needed.
   const SimTK::State& accepted_state() const { return accepted_; }
   /// Counts of refused (inadmissible) trial states, CCD refusals included.
@@ -71,7 +80,15 @@ class ClothProblem : public SecondOrderProblem {
   std::vector<double> contact_stiffness(const SimTK::State& s) const;
   bool stiffness_changed(const std::vector<double>& k, double h_s) const;
 
+  // Refuses the trial state with the reason (counts it, keeps the message).
+  ForceStatus refuse(std::string why);
+  // force_jacobians() without its catch.
+  ForceStatus assemble_jacobians(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 const Eigen::Ref<const Eigen::VectorXd>& v,
+                                 Eigen::SparseMatrix<double>& K, Eigen::SparseMatrix<double>& C);
+
   Triplets K_, C_, outside_;
+  std::string last_refusal_;
   long inadmissible_ = 0;
   long ccd_refusals_ = 0;
   Eigen::VectorXd accepted_x_;  // positions of accepted_, m (the CCD's start)

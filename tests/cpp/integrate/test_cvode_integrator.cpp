@@ -241,6 +241,9 @@ TEST(CvodeIntegrator, CvodeOwnFailureFlagAndMessageAreReported) {
     EXPECT_NE(msg.find("CV_"), std::string::npos);
     EXPECT_EQ(msg.find("max_num_steps"), std::string::npos);
     EXPECT_NE(msg.find("CVODE::CVode"), std::string::npos);  // CVODE's own text
+    // and the problem's reason for refusing the trial states
+    EXPECT_NE(msg.find("last refused trial state: fixture refuses every t > t_fail_s"),
+              std::string::npos);
   }
   EXPECT_EQ(cv.t(), 0.0);
   EXPECT_EQ(cv.x()[0], 1.0);

@@ -236,6 +236,9 @@ class FailingOscillator : public SecondOrderProblem {
     C.resize(1, 1);
     return ForceStatus::ok;
   }
+  std::string last_refusal() const override {
+    return mode == Mode::inadmissible ? "fixture refuses every t > t_fail_s" : "";
+  }
 };
 
 /// x'' = x^3 (m = 1 kg, F = x^3 N): from x0 = 1 m, v0 = 1/sqrt(2) m/s the exact solution
