@@ -259,10 +259,10 @@ std::vector<ClothModel::BodyVertexBarrier> ClothModel::body_vertex_barriers(
   if (!options_.body_vertex_contact) return out;
   // A backstop: half the node barrier's support, so that where the nodes rest on a smooth
   // body (at ~0.8 dhat with the impact stiffness) the vertices under their triangles stay
-  // out of reach, and the frictionless vertex pairs act only where a body feature would
-  // otherwise come through between nodes. With the full support they carried the cloth on
-  // a mesh sphere, lifted the nodes out of their (frictional) barrier, and the cloth slid
-  // off. Its kappa follows the obstacle rule for its own support.
+  // out of reach, and the vertex pairs act only where a body feature would otherwise come
+  // through between nodes. With the full support (and before the pairs had friction) they
+  // carried the cloth on a mesh sphere, lifted the nodes out of their frictional barrier,
+  // and the cloth slid off. Its kappa follows the obstacle rule for its own support.
   BodyVertexContactParameters p;
   p.dhat_m = kBodyVertexSupportFraction * contact_.dhat_m;
   p.thickness_m = contact_.thickness_m;
