@@ -1,6 +1,7 @@
 // Bindings of cpp/fabricdrape/sim/scene.hpp and drape.hpp.
 #include "fabricdrape/sim/drape.hpp"
 
+#include <limits>
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -58,6 +59,11 @@ void define_drape(py::module_& m) {
            py::keep_alive<1, 2>())
       .def("advance_to", &Drape::advance_to, py::arg("t_s"),
            py::call_guard<py::gil_scoped_release>())
+      .def("advance_past", &Drape::advance_past, py::arg("t_s"),
+           py::arg("t_stop_s") = std::numeric_limits<double>::infinity(),
+           py::call_guard<py::gil_scoped_release>(),
+           "integrate until time_s >= t_s without stopping exactly there (steps not "
+           "shortened), never past t_stop_s (s), where it stops exactly")
       .def_property_readonly("time_s", &Drape::time_s)
       .def_property_readonly("x", &Drape::x, "3 #V positions, m")
       .def_property_readonly("v", &Drape::v, "3 #V velocities, m/s")

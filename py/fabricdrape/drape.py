@@ -191,10 +191,17 @@ class Run:
     def V(self) -> np.ndarray:
         return np.asarray(self.drape.x).reshape(-1, 3)
 
-    def advance_to(self, t_s: float) -> None:
+    def advance_to(self, t_s: float, stop_s: float | None = None) -> None:
+        """Integrates to simulated time ``t_s`` (s). With ``stop_s`` (s, > ``t_s``) the
+        integrator is not made to stop at ``t_s``: it ends at the first accepted step at or
+        after ``t_s``, no step shortened, but never past ``stop_s``, where it stops exactly
+        (``Drape.advance_past``; a progress tick then costs no steps)."""
         t0 = time.perf_counter()
         try:
-            self.drape.advance_to(t_s - self.t0_s)
+            if stop_s is None or stop_s <= t_s:
+                self.drape.advance_to(t_s - self.t0_s)
+            else:
+                self.drape.advance_past(t_s - self.t0_s, stop_s - self.t0_s)
         finally:
             self.wall_s += time.perf_counter() - t0
 
@@ -296,6 +303,10 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
     t = 0.0
     try:
         while True:
+            # Every tick is an exact stop. Ticks that let the integrator run on (stop_s) took
+            # 1,840 steps instead of 2,540 on Example 1, but a patch riding a moving arm
+            # (tests/python/test_posable.py) then fell off it: not used until understood
+            # (the prescribed motion's breakpoints probably need exact stops).
             t = min(t + chunk, limit)
             r.advance_to(t)
             while frame_times and frame_times[0] <= t + 1e-12:

@@ -329,6 +329,9 @@ struct CvodeIntegrator::Impl {
     throw SimulationError(os.str());
   }
 
+  // CvodeIntegrator::advance_to (t_stop = t_out: CVODE stops there) and advance_past.
+  void advance(double t_out_s, double t_stop_s);
+
   int one_step(double tout) {
     last_cvode_message.clear();
     pending = nullptr;
@@ -422,18 +425,29 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
 
 CvodeIntegrator::~CvodeIntegrator() = default;
 
-void CvodeIntegrator::advance_to(double t_out_s) {
-  Impl& s = *impl_;
+void CvodeIntegrator::advance_to(double t_out_s) { impl_->advance(t_out_s, t_out_s); }
+void CvodeIntegrator::advance_past(double t_out_s, double t_stop_s) {
+  if (!(t_stop_s >= t_out_s))  // also NaN
+    throw InvalidInput("CvodeIntegrator::advance_past",
+                       {{"t_stop", format_number(t_stop_s) + " s",
+                         "must be >= t_out = " + format_number(t_out_s) + " s"}});
+  impl_->advance(t_out_s, t_stop_s);
+}
+
+void CvodeIntegrator::Impl::advance(double t_out_s, double t_stop_s) {
+  Impl& s = *this;
+  const bool exact = t_stop_s == t_out_s;
   if (!std::isfinite(t_out_s) || t_out_s < s.t)
-    throw InvalidInput("CvodeIntegrator::advance_to",
+    throw InvalidInput(exact ? "CvodeIntegrator::advance_to" : "CvodeIntegrator::advance_past",
                        {{"t_out", format_number(t_out_s) + " s",
                          "must be finite and >= t() = " + format_number(s.t) + " s"}});
   if (t_out_s == s.t) return;
-  s.check(CVodeSetStopTime(s.cvode, t_out_s), "CVodeSetStopTime");
+  s.check(CVodeSetStopTime(s.cvode, std::isfinite(t_stop_s) ? t_stop_s : kNoStopTime),
+          "CVodeSetStopTime");
   long taken = 0;
   while (true) {
     const int flag = s.one_step(t_out_s);
-    if (flag < 0) s.fail(flag, "advance_to");
+    if (flag < 0) s.fail(flag, exact ? "advance_to" : "advance_past");
     ++taken;
     if (flag == CV_TSTOP_RETURN || s.t >= t_out_s) break;
     // CV_ONE_STEP never hits CVODE's own mxstep limit, so the step budget is counted here.

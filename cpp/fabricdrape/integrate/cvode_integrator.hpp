@@ -65,6 +65,14 @@ class FABRICDRAPE_CVODE_API CvodeIntegrator {
   /// is an integrated one at t_out. Throws SimulationError after max_num_steps steps.
   void advance_to(double t_out_s);
 
+  /// Integrates until t() >= t_out (s, >= t()) without making CVODE stop at t_out, but never
+  /// past t_stop (s, >= t_out; CVODE lands exactly on it when a step would cross it): t()
+  /// ends in [t_out, min(t_out + h, t_stop)]. For following a run (a progress display)
+  /// without costing steps: every exact stop shortens a step and changes gamma, measured on
+  /// Example 1 (2 s): 2,540 steps with a stop every 0.02 s, 1,840 with one every 0.1 s.
+  /// Same errors as advance_to.
+  void advance_past(double t_out_s, double t_stop_s);
+
   /// Takes one CVODE step (CV_ONE_STEP, no stop time) and returns the reached time, s.
   /// `horizon_s` (> 0) is how far the caller expects to integrate; CVODE uses it only to
   /// estimate the very first step size when options.initial_step_s is 0 (with no horizon

@@ -80,6 +80,17 @@ void Drape::advance_to(double t) {
     euler_->advance_to(t);
 }
 
+void Drape::advance_past(double t, double t_stop) {
+  if (!std::isfinite(t) || t < time_s())
+    throw InvalidInput("drape", {{"t_s", format_number(t), "must be finite and >= the current time " + format_number(time_s())}});
+  if (!(t_stop >= t))
+    throw InvalidInput("drape", {{"t_stop_s", format_number(t_stop), "must be >= t_s = " + format_number(t)}});
+  if (cvode_)
+    cvode_->advance_past(t, t_stop);
+  else
+    euler_->advance_to(t);
+}
+
 double Drape::time_s() const { return cvode_ ? cvode_->t() : euler_->t(); }
 const Eigen::VectorXd& Drape::x() const { return cvode_ ? cvode_->x() : euler_->x(); }
 const Eigen::VectorXd& Drape::v() const { return cvode_ ? cvode_->v() : euler_->v(); }

@@ -65,6 +65,11 @@ class Drape {
   /// Integrates to t_s. On failure throws SimulationError (naming the failure and the time);
   /// x(), v(), time_s() then hold the last accepted state.
   void advance_to(double t_s);
+  /// Integrates until time_s() >= t_s without stopping exactly there, never past t_stop_s
+  /// (>= t_s, where it does stop exactly; CVODE: CvodeIntegrator::advance_past; implicit
+  /// Euler: as advance_to(t_s)). For progress displays, with t_stop_s the next time at which
+  /// a state is wanted. Same errors as advance_to.
+  void advance_past(double t_s, double t_stop_s);
 
   double time_s() const;
   const Eigen::VectorXd& x() const;  ///< 3 #V, m

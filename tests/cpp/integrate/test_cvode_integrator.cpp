@@ -225,6 +225,51 @@ TEST(CvodeIntegrator, InadmissibleEverywhereAfterSomeTimeGivesClearError) {
   EXPECT_NEAR(cv.x()[0], std::cos(5.0 * cv.t()), 1e-6);  // the last accepted state
 }
 
+TEST(CvodeIntegrator, AdvancePastDoesNotStopButLandsOnItsStopTime) {
+  // The oscillator above followed with 100 ticks of 0.05 s up to 5 s: advance_past never
+  // stops at a tick (t ends in [tick, stop]), lands exactly on the stop time 5 s with the
+  // same accuracy against cos/sin, and takes fewer steps than 100 exact stops.
+  const VectorXd omega = (VectorXd(3) << 5.0, 5.0, 4.0).finished();
+  VectorXd x0(3), v0(3);
+  x0 << 1.0, 0.5, -0.2;
+  v0 << 0.0, 1.0, 0.0;
+  auto run = [&](bool exact, long& steps) {
+    LinearProblem p = harmonic(true);
+    CvodeIntegrator cv(p, 0.0, x0, v0, tight());
+    for (int k = 1; k <= 100; ++k) {
+      const double tick = 0.05 * k;
+      if (exact) {
+        cv.advance_to(tick);
+        EXPECT_DOUBLE_EQ(cv.t(), tick);
+      } else {
+        cv.advance_past(tick, 5.0);
+        EXPECT_GE(cv.t(), tick);
+        EXPECT_LE(cv.t(), 5.0);
+      }
+    }
+    EXPECT_EQ(cv.t(), 5.0);  // the stop time itself, not a step beyond it
+    steps = cv.stats().steps;
+    double worst = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double xe = x0[i] * std::cos(omega[i] * 5.0) + v0[i] / omega[i] * std::sin(omega[i] * 5.0);
+      worst = std::max(worst, std::abs(cv.x()[i] - xe) / std::hypot(x0[i], v0[i] / omega[i]));
+    }
+    return worst;
+  };
+  long exact_steps = 0, past_steps = 0;
+  const double e_exact = run(true, exact_steps), e_past = run(false, past_steps);
+  std::printf("[ advance_past ] 100 ticks: %ld steps with exact stops, %ld without; errors "
+              "%.2e, %.2e\n", exact_steps, past_steps, e_exact, e_past);
+  // rtol 1e-8 per step: the global error over 4 periods stays below 1e-5 of the amplitude
+  // (the exact stops' extra short steps make that run slightly more accurate).
+  EXPECT_LT(e_past, 1e-5);
+  EXPECT_LT(e_exact, 1e-5);
+  EXPECT_LT(past_steps, exact_steps);
+  LinearProblem p = harmonic(true);
+  CvodeIntegrator cv(p, 0.0, x0, v0, tight());
+  EXPECT_THROW(cv.advance_past(1.0, 0.5), InvalidInput);  // stop before the target
+}
+
 TEST(CvodeIntegrator, CvodeOwnFailureFlagAndMessageAreReported) {
   // Inadmissible for every t > 0: CVODE itself gives up on the first step (its own flag,
   // not the step budget of advance_to) and its message goes into the exception.
