@@ -303,10 +303,11 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
     t = 0.0
     try:
         while True:
-            # Every tick is an exact stop. Ticks that let the integrator run on (stop_s) took
-            # 1,840 steps instead of 2,540 on Example 1, but a patch riding a moving arm
-            # (tests/python/test_posable.py) then fell off it: not used until understood
-            # (the prescribed motion's breakpoints probably need exact stops).
+            # Every tick is an exact stop. Free ticks (stop_s) gained nothing on Example 1
+            # (3,308 steps against 2,540: the drape is chaotic, the schedule mostly picks the
+            # trajectory), and the patch riding a moving arm (tests/python/test_posable.py)
+            # fell off with them (the prescribed motion's breakpoints probably need exact
+            # stops), so they are not used here.
             t = min(t + chunk, limit)
             r.advance_to(t)
             while frame_times and frame_times[0] <= t + 1e-12:

@@ -68,9 +68,11 @@ class FABRICDRAPE_CVODE_API CvodeIntegrator {
   /// Integrates until t() >= t_out (s, >= t()) without making CVODE stop at t_out, but never
   /// past t_stop (s, >= t_out; CVODE lands exactly on it when a step would cross it): t()
   /// ends in [t_out, min(t_out + h, t_stop)]. For following a run (a progress display)
-  /// without costing steps: every exact stop shortens a step and changes gamma, measured on
-  /// Example 1 (2 s): 2,540 steps with a stop every 0.02 s, 1,840 with one every 0.1 s.
-  /// Same errors as advance_to.
+  /// without shortening steps (every exact stop shortens one and changes gamma: 100 ticks
+  /// over 4 periods of an oscillator took 846 steps with exact stops, 538 without). On a
+  /// chaotic drape the output schedule mostly changes which trajectory is taken: Example 1
+  /// (2 s) took 2,540 steps with exact stops every 0.02 s, 1,840 every 0.1 s and 3,308 with
+  /// free 0.02 s ticks. Same errors as advance_to.
   void advance_past(double t_out_s, double t_stop_s);
 
   /// Takes one CVODE step (CV_ONE_STEP, no stop time) and returns the reached time, s.
