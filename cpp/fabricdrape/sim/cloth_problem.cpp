@@ -123,8 +123,9 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
     // Jacobian Dx (the damping force's change with geometry at the current strain rates) is
     // non-symmetric and indefinite, and its symmetric part made the Newton matrix worse, not
     // better. Measured on Example 1 (50 x 50, no self-collision): the first 0.4 s took 566
-    // steps and 172 Newton failures with Dx, 291 and 81 without; the full 2 s 1,982 steps
-    // (54 s) against 1,840 (49 s). The residual is exact either way.
+    // steps and 172 Newton failures with Dx, 291 and 81 without (the full 2 s, 1,982 against
+    // 1,840 steps, is within the spread of whole runs, docs/engine.md). The residual is exact
+    // either way.
     membrane_assembly_.add(x, v, model.options().damping.membrane_beta_s, true, false, K, C);
     pattern_.symmetrize(K);
     pattern_.symmetrize(C);
