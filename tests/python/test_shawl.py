@@ -227,10 +227,12 @@ def test_shawl_bad_mannequin_is_one_clear_line(tmp_path):
 @pytest.mark.nightly
 def test_default_shawl_to_rest(tmp_path):
     """The default shawl (silk, 21 x 21, size 38 body) to rest. Measured on the 2-core
-    machine under a load of ~5: at rest at 4.18 s simulated (settling from 2 s), 3397 steps,
-    157 s wall (118 s CPU); max_penetration_m 0, self_intersections 36; contact force
-    1.00005 x the weight (residual 1.3e-4 N against the rest bound 0.052 N); the pressure's
-    vertical resultant 0.9993 x the weight (friction carries the rest)."""
+    machine (2026-12-13, body-vertex contact on by default, another run on the other core):
+    at rest at 6.18 s simulated (settling from 2 s), 11,710 steps, 613 s wall (527 s CPU);
+    max_penetration_m 0, self_intersections 0; contact force 1.0001 x the weight (residual
+    1.8e-4 N against the rest bound 0.058 N); the pressure's vertical resultant 1.033 x the
+    weight (friction takes the difference). Before body-vertex contact: 4.18 s, 3,397
+    steps, 157 s wall, pressure 0.9993 x the weight."""
     out = tmp_path / "d"
     r = shawl("--out", str(out), "--quiet", "--no-render", timeout=3600)
     assert r.returncode == 0, r.stderr
