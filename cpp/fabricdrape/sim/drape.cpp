@@ -71,9 +71,13 @@ Drape::Drape(Scene& scene, DrapeOptions options) : scene_(scene), options_(std::
 
 Drape::~Drape() = default;
 
-void Drape::advance_to(double t) {
+void Drape::check_target(double t) const {
   if (!std::isfinite(t) || t < time_s())
     throw InvalidInput("drape", {{"t_s", format_number(t), "must be finite and >= the current time " + format_number(time_s())}});
+}
+
+void Drape::advance_to(double t) {
+  check_target(t);
   if (cvode_)
     cvode_->advance_to(t);
   else
@@ -81,8 +85,7 @@ void Drape::advance_to(double t) {
 }
 
 void Drape::advance_past(double t, double t_stop) {
-  if (!std::isfinite(t) || t < time_s())
-    throw InvalidInput("drape", {{"t_s", format_number(t), "must be finite and >= the current time " + format_number(time_s())}});
+  check_target(t);
   if (!(t_stop >= t))
     throw InvalidInput("drape", {{"t_stop_s", format_number(t_stop), "must be >= t_s = " + format_number(t)}});
   if (cvode_)

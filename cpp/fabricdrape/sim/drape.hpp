@@ -101,6 +101,8 @@ class Drape {
   std::vector<Eigen::Index> step_limiting_components(int count) const;
 
  private:
+  // Throws InvalidInput unless t_s is finite and >= time_s() (advance_to, advance_past).
+  void check_target(double t_s) const;
   // Throws InvalidInput when the start x0 (3 #V, m) crosses itself or is within the
   // self-contact thickness somewhere.
   void check_self_start(const SelfContactBarrier& self, const Eigen::VectorXd& x0) const;

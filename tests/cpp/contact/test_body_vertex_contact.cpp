@@ -20,6 +20,7 @@
 
 #include "fabricdrape/collision/primitive_distance.hpp"
 #include "fabricdrape/common/error.hpp"
+#include "support/one_triangle.hpp"
 
 using namespace fabricdrape;
 
@@ -28,14 +29,7 @@ namespace {
 constexpr double kRho = 0.125;  // kg/m^2, Table I cotton
 using Points = BodyVertexContact::Points;
 
-// One cloth triangle (nodes 0, 1, 2), rest shape a 5 cm right triangle (irrelevant here).
-ClothMesh one_triangle() {
-  Eigen::MatrixX3i F(1, 3);
-  F << 0, 1, 2;
-  ClothMesh::Corners R(1, 6);
-  R << 0, 0, 0.05, 0, 0, 0.05;
-  return ClothMesh(3, F, R, {0}, {Panel{"t", 0}});
-}
+using test::one_triangle;
 
 Eigen::VectorXd gradient(const BodyVertexContact& B, const Eigen::VectorXd& x) {
   Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());

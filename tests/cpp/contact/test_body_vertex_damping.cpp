@@ -18,6 +18,7 @@
 
 #include "fabricdrape/collision/point_triangle.hpp"
 #include "fabricdrape/common/error.hpp"
+#include "support/one_triangle.hpp"
 
 using namespace fabricdrape;
 
@@ -25,14 +26,7 @@ namespace {
 
 using Points = BodyVertexContact::Points;
 
-// One cloth triangle (nodes 0, 1, 2); the rest shape is irrelevant here.
-ClothMesh one_triangle() {
-  Eigen::MatrixX3i F(1, 3);
-  F << 0, 1, 2;
-  ClothMesh::Corners R(1, 6);
-  R << 0, 0, 0.05, 0, 0, 0.05;
-  return ClothMesh(3, F, R, {0}, {Panel{"t", 0}});
-}
+using test::one_triangle;
 
 // A tilted triangle t0, t1, t2 (5 cm) and its unit normal.
 struct Tri {

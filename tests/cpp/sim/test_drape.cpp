@@ -142,6 +142,26 @@ double height_below_cloth(const ClothModel& model, const Eigen::VectorXd& x, con
   return std::nan("");
 }
 
+// The spike scene of the body-vertex tests below: a 0.4 m cloth of 3 x 3 nodes (20 cm
+// edges) 2 cm above the apex kSpikeApex of a 5 cm spike standing on a floor, with model
+// options `o`.
+const double kSpikeHeight_m = 0.05;
+const Eigen::Vector3d kSpikeApex(-0.15, kSpikeHeight_m, -0.02);
+struct SpikeScene {
+  std::shared_ptr<ClothModel> model;
+  std::unique_ptr<Scene> scene;
+};
+SpikeScene spike_scene(const ClothModelOptions& o) {
+  SpikeScene out;
+  out.model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
+                                           std::vector<Fabric>{cotton_rayon()}, o);
+  out.scene = std::make_unique<Scene>(out.model, flat(*out.model, kSpikeHeight_m + 0.02));
+  out.scene->add_fixed_obstacle(spike(kSpikeApex.x(), kSpikeApex.z(), 0.02, kSpikeHeight_m),
+                                at(0, 0, 0));
+  out.scene->add_fixed_obstacle(Plane{}, at(0, 0, 0));
+  return out;
+}
+
 }  // namespace
 
 TEST(Drape, MeshBodyVertexCannotPierceACoarseClothTriangle) {
@@ -150,22 +170,16 @@ TEST(Drape, MeshBodyVertexCannotPierceACoarseClothTriangle) {
   // more from its edges, so no node ever touches the spike. With the body-vertex barrier the
   // triangle must stay above the apex by at least the contact offset at every output time;
   // without it (the node-only contact of earlier versions) the apex pierces the triangle.
-  const double h = 0.05;
-  const Eigen::Vector3d apex(-0.15, h, -0.02);
   auto run = [&](bool vertex_contact) {
     ClothModelOptions o;
     o.self_collision = false;
     o.body_vertex_contact = vertex_contact;
-    auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
-                                              std::vector<Fabric>{cotton_rayon()}, o);
-    Scene scene(model, flat(*model, h + 0.02));
-    scene.add_fixed_obstacle(spike(apex.x(), apex.z(), 0.02, h), at(0, 0, 0));
-    scene.add_fixed_obstacle(Plane{}, at(0, 0, 0));
-    Drape drape(scene);
+    SpikeScene sc = spike_scene(o);
+    Drape drape(*sc.scene);
     double lowest = 1e9;
     for (int k = 1; k <= 12; ++k) {
       drape.advance_to(0.05 * k);
-      lowest = std::min(lowest, height_below_cloth(*model, drape.x(), apex));
+      lowest = std::min(lowest, height_below_cloth(*sc.model, drape.x(), kSpikeApex));
     }
     return lowest;
   };
@@ -181,16 +195,12 @@ TEST(Drape, BodyVertexReactionsBalanceThePairsForceOnTheNodes) {
   // cloth exerts on the body's vertices through the body-vertex pairs is exactly minus the
   // pairs' force on the cloth's nodes (Newton's third law), which is the difference between
   // contact_forces with and without the pairs. It must be non-zero and press the apex down.
-  const double h = 0.05;
   ClothModelOptions o;
   o.self_collision = false;
   o.body_vertex_contact = true;
-  auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
-                                            std::vector<Fabric>{cotton_rayon()}, o);
-  Scene scene(model, flat(*model, h + 0.02));
-  scene.add_fixed_obstacle(spike(-0.15, -0.02, 0.02, h), at(0, 0, 0));
-  scene.add_fixed_obstacle(Plane{}, at(0, 0, 0));
-  Drape drape(scene);
+  SpikeScene sc = spike_scene(o);
+  const std::shared_ptr<ClothModel>& model = sc.model;
+  Drape drape(*sc.scene);
   drape.advance_to(0.3);
   const std::vector<PosedObstacle> obst = drape.obstacles();
   Eigen::VectorXd all, nodes_only;
@@ -220,8 +230,6 @@ TEST(Drape, ClothLandingOnAMeshVertexDoesNotBounce) {
   // body_vertex_damping; the floor's node contacts lose theirs too), must rebound by more
   // than 5 mm (measured 36.9 mm; 12.6 mm with only the pairs' dissipation removed), so the
   // check can fail.
-  const double h = 0.05;
-  const Eigen::Vector3d apex(-0.15, h, -0.02);
   auto rebound = [&](bool dissipative) {
     ClothModelOptions o;
     o.self_collision = false;
@@ -230,17 +238,13 @@ TEST(Drape, ClothLandingOnAMeshVertexDoesNotBounce) {
       o.contact_damping_1_s = 0.0;
       o.friction = FrictionParameters{0.0, o.friction_eps_v_m_s};
     }
-    auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
-                                              std::vector<Fabric>{cotton_rayon()}, o);
-    Scene scene(model, flat(*model, h + 0.02));
-    scene.add_fixed_obstacle(spike(apex.x(), apex.z(), 0.02, h), at(0, 0, 0));
-    scene.add_fixed_obstacle(Plane{}, at(0, 0, 0));
-    Drape drape(scene);
+    SpikeScene sc = spike_scene(o);
+    Drape drape(*sc.scene);
     double lowest = 1e9, worst = 0.0;
     bool touched = false;
     for (int k = 1; k <= 150; ++k) {
       drape.advance_to(0.002 * k);
-      const double y = height_below_cloth(*model, drape.x(), apex);
+      const double y = height_below_cloth(*sc.model, drape.x(), kSpikeApex);
       touched = touched || y < 1.5e-3;
       if (!touched) continue;
       lowest = std::min(lowest, y);
