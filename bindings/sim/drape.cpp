@@ -31,6 +31,7 @@ void define_drape(py::module_& m) {
       .def_readwrite("atol_position_m", &CvodeOptions::atol_position_m)
       .def_readwrite("atol_velocity_m_s", &CvodeOptions::atol_velocity_m_s)
       .def_readwrite("max_step_s", &CvodeOptions::max_step_s)
+      .def_readwrite("stall_step_s", &CvodeOptions::stall_step_s)
       .def_readwrite("initial_step_s", &CvodeOptions::initial_step_s)
       .def_readwrite("max_num_steps", &CvodeOptions::max_num_steps)
       .def_readwrite("max_order", &CvodeOptions::max_order)

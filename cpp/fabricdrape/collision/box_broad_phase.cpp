@@ -20,6 +20,14 @@ namespace {
 using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, int,
                                                       CGAL::Box_intersection_d::ID_EXPLICIT>;
 
+// CGAL's segment-tree recursion switches to a plain two-way scan below `cutoff` boxes
+// (CGAL 5.5 manual, "Intersecting Sequences of dD Iso-oriented Boxes", sec. "Runtime
+// Performance": the default 10 is a tuning parameter). Measured on the self-contact
+// candidates of Example 1's 50 x 50 cloth draped at 0.3 s (inflated boxes, 2,500 nodes
+// against 4,802 triangles; 7,203 edges among themselves): 6.0 and 11.8 ms with 10,
+// 2.1 and 3.7 ms with 300, 3.0 and 4.4 ms with 1,000.
+constexpr std::ptrdiff_t kScanCutoff = 300;
+
 void to_boxes(const std::vector<Aabb>& in, std::vector<Box>& out) {
   out.clear();
   out.reserve(in.size());
@@ -43,7 +51,8 @@ void overlapping_box_pairs(const std::vector<Aabb>& a, const std::vector<Aabb>& 
   CGAL::box_intersection_d(ba.begin(), ba.end(), bb.begin(), bb.end(),
                            [&out](const Box& x, const Box& y) {
                              out.emplace_back(x.info(), y.info());
-                           });
+                           },
+                           kScanCutoff);
 }
 
 void overlapping_box_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& out) {
@@ -53,7 +62,7 @@ void overlapping_box_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair
   if (bx.size() < 2) return;
   CGAL::box_self_intersection_d(bx.begin(), bx.end(), [&out](const Box& x, const Box& y) {
     out.emplace_back(std::min(x.info(), y.info()), std::max(x.info(), y.info()));
-  });
+  }, kScanCutoff);
 }
 
 }  // namespace fabricdrape

@@ -373,6 +373,7 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   violations.require_positive("options.atol_velocity_m_s", options.atol_velocity_m_s, "m/s");
   violations.require_non_negative("options.max_step_s", options.max_step_s, "s");
   violations.require_non_negative("options.initial_step_s", options.initial_step_s, "s");
+  violations.require_non_negative("options.stall_step_s", options.stall_step_s, "s");
   if (options.max_num_steps <= 0)
     violations.add("options.max_num_steps", std::to_string(options.max_num_steps), "must be > 0");
   if (options.max_nonlinear_iterations < 1)
@@ -464,11 +465,25 @@ void CvodeIntegrator::Impl::advance(double t_out_s, double t_stop_s) {
   s.check(CVodeSetStopTime(s.cvode, std::isfinite(t_stop_s) ? t_stop_s : kNoStopTime),
           "CVodeSetStopTime");
   long taken = 0;
+  int tiny = 0;  // accepted steps in a row below options.stall_step_s
   while (true) {
     const int flag = s.one_step(t_out_s);
     if (flag < 0) s.fail(flag, exact ? "advance_to" : "advance_past");
     ++taken;
     if (flag == CV_TSTOP_RETURN || s.t >= t_out_s) break;
+    double h_last = 0.0;
+    CVodeGetLastStep(s.cvode, &h_last);
+    tiny = std::fabs(h_last) < s.options.stall_step_s ? tiny + 1 : 0;
+    if (tiny >= kStallSteps) {
+      const std::string refusal = s.problem.last_refusal();
+      throw SimulationError(
+          "CVODE " + std::string(exact ? "advance_to" : "advance_past") + " stalled at t = " +
+          format_number(s.t) + " s: " + std::to_string(kStallSteps) +
+          " accepted steps in a row shorter than options.stall_step_s = " +
+          format_number(s.options.stall_step_s) + " s (last " + format_number(h_last) +
+          " s)" + (refusal.empty() ? "" : "; last refused trial state: " + refusal) +
+          ". The integrator keeps the last accepted state.");
+    }
     // CV_ONE_STEP never hits CVODE's own mxstep limit, so the step budget is counted here.
     if (taken >= s.options.max_num_steps) {
       double h_cur = 0.0;

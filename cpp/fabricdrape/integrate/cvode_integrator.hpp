@@ -19,12 +19,26 @@ namespace fabricdrape {
 
 /// Settings of CvodeIntegrator. The error test is per component
 /// |err_i| <= rtol |y_i| + atol_i with atol_i = atol_position_m for x, atol_velocity_m_s for v.
+/// Accepted steps in a row shorter than CvodeOptions::stall_step_s that end an integration.
+inline constexpr int kStallSteps = 20;
+
 struct CvodeOptions {
   double rtol = 1e-5;               ///< relative tolerance, > 0 (dimensionless)
   double atol_position_m = 1e-6;    ///< absolute tolerance on positions, > 0, m
   double atol_velocity_m_s = 1e-5;  ///< absolute tolerance on velocities, > 0, m/s
   double max_step_s = 0.0;          ///< largest step, s; 0 = unlimited
   double initial_step_s = 0.0;      ///< first step, s; 0 = CVODE's own estimate
+  /// Stall guard, s (>= 0; 0 = off): when kStallSteps accepted steps in a row are shorter
+  /// than this, advance_to/advance_past stop with SimulationError (naming the last refused
+  /// trial state) and keep the last accepted state. Why: measured on Example 1 with
+  /// self-collision (50 x 50, 0.1 s stops), a node reached a cloth triangle at a gap of
+  /// about 1e-17 m at t = 0.4829 s; every longer trial step was refused (gap <= 0), CVODE
+  /// went on with accepted steps of 1e-20 s and took 17,000 of them in 15 minutes without
+  /// advancing. No cloth dynamics needs steps below 1e-10 s (the stiffest contact in the
+  /// examples resolves at about 1e-6 s). Not CVODE's hmin (CVodeSetMinStep): that also
+  /// bounds the single short step that lands on a stop time, and so changes ordinary runs
+  /// (the harmonic oscillator test's error went from 0.95e-6 to 1.54e-6 with hmin 1e-10).
+  double stall_step_s = 1e-10;
   long max_num_steps = 100000;      ///< max accepted steps per advance_to() call, > 0
   int max_order = 5;                ///< max BDF order, 1..5
   int max_nonlinear_iterations = 3;  ///< Newton iterations per step before it fails (CVODE: 3)

@@ -135,12 +135,18 @@ ContactBarrier ClothModel::barrier(std::vector<PosedObstacle> obstacles) const {
 bool ClothModel::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
                             const std::vector<PosedObstacle>& obstacles,
                             const SelfContactCandidates* sc) const {
+  if (!obstacles_admissible(x, obstacles)) return false;
+  if (!self_contact_) return true;
+  return sc ? self_contact_->admissible(x, *sc) : self_contact_->admissible(x);
+}
+
+bool ClothModel::obstacles_admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                      const std::vector<PosedObstacle>& obstacles) const {
   if (!x.allFinite()) return false;
   if (!barrier(obstacles).admissible(x)) return false;
   for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
     if (!bv.barrier.admissible(x)) return false;
-  if (!self_contact_) return true;
-  return sc ? self_contact_->admissible(x, *sc) : self_contact_->admissible(x);
+  return true;
 }
 
 bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,

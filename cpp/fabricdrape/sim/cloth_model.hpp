@@ -186,6 +186,13 @@ class ClothModel {
   bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                   const std::vector<PosedObstacle>& obstacles,
                   const SelfContactCandidates* self_candidates = nullptr) const;
+  /// admissible() without the self-contact pairs: x finite and no node at or inside an
+  /// obstacle's contact offset (nor a body vertex at a cloth triangle). For callers that
+  /// evaluate forces or Jacobians next: the self-contact terms throw SimulationError at a
+  /// pair with gap <= 0 over the same candidates, so checking them first would run the
+  /// same narrow phase twice.
+  bool obstacles_admissible(const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                            const std::vector<PosedObstacle>& obstacles) const;
 
   /// Continuous collision detection of the straight step x0 -> x1 (3 #V each, m; x0
   /// admissible, x1 admissible): true when no node's path enters an obstacle's contact

@@ -65,9 +65,11 @@ class ClothProblem : public SecondOrderProblem {
   long ccd_refusals() const { return ccd_refusals_; }
 
  private:
-  // Sets time, prescribed motion and Z, realizes to Velocity; false if not admissible.
+  // Sets time, prescribed motion and Z, realizes to Velocity; false if not admissible
+  // (the self-contact pairs are checked only with `check_self`: the force and Jacobian
+  // evaluations that follow a load without it throw SimulationError at such a pair).
   bool load(SimTK::State& s, double t, const Eigen::Ref<const Eigen::VectorXd>& x,
-            const Eigen::Ref<const Eigen::VectorXd>& v);
+            const Eigen::Ref<const Eigen::VectorXd>& v, bool check_self = true);
 
   const Scene& scene_;
   SimTK::State work_;

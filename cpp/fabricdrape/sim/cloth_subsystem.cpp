@@ -220,8 +220,9 @@ std::vector<PosedObstacle> ClothSubsystem::posed_obstacles(const SimTK::State& s
   return cloth_guts(*this).posed(s);
 }
 
-bool ClothSubsystem::admissible(const SimTK::State& s) const {
+bool ClothSubsystem::admissible(const SimTK::State& s, bool check_self) const {
   const ClothGuts& g = cloth_guts(*this);
+  if (!check_self) return model().obstacles_admissible(g.x(s), posed_obstacles(s));
   return model().admissible(g.x(s), posed_obstacles(s), g.self_candidates(s));
 }
 

@@ -52,8 +52,10 @@ class ClothSubsystem : public SimTK::ForceSubsystem {
 
   /// Obstacles posed in the world with their rigid velocities; `state` realized to Velocity.
   std::vector<PosedObstacle> posed_obstacles(const SimTK::State& state) const;
-  /// No node inside an obstacle's contact offset and x finite; `state` at Velocity.
-  bool admissible(const SimTK::State& state) const;
+  /// No node inside an obstacle's contact offset, x finite and (with self-collision, unless
+  /// `check_self` is false: see ClothModel::obstacles_admissible) every non-adjacent cloth
+  /// pair at a positive gap; `state` at Velocity.
+  bool admissible(const SimTK::State& state, bool check_self = true) const;
   /// The self-contact Verlet candidates kept with `state`, made valid at its positions
   /// (rebuilt if needed); null without self-collision or with non-finite positions.
   const SelfContactCandidateCache* self_candidate_cache(const SimTK::State& state) const;

@@ -248,6 +248,48 @@ TEST(CvodeIntegrator, ConvergedIterateOutsideAdmissibleSetIsNeverAccepted) {
   EXPECT_NEAR(cv.t(), std::sqrt(2 * 0.1 / 9.81), 1e-3);  // stopped at the fence
 }
 
+// The stall that options.stall_step_s ends: every trial step past the fence is refused, so
+// CVODE approaches it in ever shorter accepted steps. With the default guard (1e-10 s) the
+// run stops with a clear error after a few hundred steps; without it (0) the whole step
+// budget goes (a 100,000-step budget took 15 minutes on Example 1's stall).
+TEST(CvodeIntegrator, StallGuardEndsARunStuckAtAnInadmissibleWall) {
+  auto run = [](double stall_step_s, long max_steps, std::string* msg) {
+    FenceProblem p;
+    CvodeOptions o = tight();
+    o.stall_step_s = stall_step_s;
+    o.max_num_steps = max_steps;
+    CvodeIntegrator cv(p, 0.0, VectorXd::Constant(1, 0.1), VectorXd::Zero(1), o);
+    try {
+      cv.advance_to(1.0);
+      ADD_FAILURE() << "expected SimulationError";
+    } catch (const SimulationError& e) {
+      *msg = e.what();
+    }
+    EXPECT_EQ(p.accepted_beyond_fence, 0);
+    EXPECT_NEAR(cv.t(), std::sqrt(2 * 0.1 / 9.81), 1e-3);  // the last accepted state
+    return cv.stats().steps;
+  };
+  std::string msg;
+  ASSERT_EQ(CvodeOptions().stall_step_s, 1e-10);
+  const long guarded = run(1e-10, 100000, &msg);
+  std::printf("[ stall ] %ld steps: %s\n", guarded, msg.c_str());
+  EXPECT_LT(guarded, 2000);
+  EXPECT_NE(msg.find("stalled"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("stall_step_s"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("keeps the last accepted state"), std::string::npos) << msg;
+  // The guard off: the step budget runs out instead (a smaller budget than the default:
+  // without the guard the step size underflows to 0 after about 850 steps here, and CVODE
+  // then loops inside one step).
+  const long unguarded = run(0.0, 300, &msg);
+  EXPECT_EQ(unguarded, 300);
+  EXPECT_NE(msg.find("CV_TOO_MUCH_WORK"), std::string::npos) << msg;
+  CvodeOptions bad;
+  bad.stall_step_s = -1.0;
+  FenceProblem p;
+  EXPECT_THROW(CvodeIntegrator(p, 0.0, VectorXd::Constant(1, 0.1), VectorXd::Zero(1), bad),
+               InvalidInput);
+}
+
 TEST(CvodeIntegrator, InadmissibleEverywhereAfterSomeTimeGivesClearError) {
   FailingOscillator p;
   p.mode = FailingOscillator::Mode::inadmissible;
@@ -261,8 +303,12 @@ TEST(CvodeIntegrator, InadmissibleEverywhereAfterSomeTimeGivesClearError) {
   } catch (const SimulationError& e) {
     const std::string msg = e.what();
     std::printf("[ inadmissible ] %s\n", msg.c_str());
-    EXPECT_NE(msg.find("CV_"), std::string::npos);
-    EXPECT_NE(msg.find("t = "), std::string::npos);
+    // The stall guard (options.stall_step_s) ends this run: every trial past t_fail_s is
+    // refused, so the accepted steps shrink towards it. The message names the time and the
+    // problem's reason for the refusals.
+    EXPECT_NE(msg.find("stalled"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("t = "), std::string::npos) << msg;
+    EXPECT_NE(msg.find("fixture refuses every t > t_fail_s"), std::string::npos) << msg;
   }
   EXPECT_LE(cv.t(), 0.5);
   EXPECT_GT(cv.t(), 0.45);
