@@ -25,6 +25,10 @@ void define_drape(py::module_& m) {
   py::enum_<IntegratorKind>(m, "IntegratorKind")
       .value("cvode", IntegratorKind::cvode)
       .value("implicit_euler", IntegratorKind::implicit_euler);
+  py::enum_<ErrorNorm>(m, "ErrorNorm")
+      .value("rms", ErrorNorm::rms)
+      .value("per_node", ErrorNorm::per_node)
+      .value("blended", ErrorNorm::blended);
   py::class_<CvodeOptions>(m, "CvodeOptions")
       .def(py::init<>())
       .def_readwrite("rtol", &CvodeOptions::rtol)
@@ -40,9 +44,10 @@ void define_drape(py::module_& m) {
                      &CvodeOptions::nonlinear_convergence_coefficient)
       .def_readwrite("convergence_failure_step_factor",
                      &CvodeOptions::convergence_failure_step_factor)
-      .def_readwrite("per_node_error_norm", &CvodeOptions::per_node_error_norm,
-                     "error and Newton tests per node (largest RMS of a node's position or "
-                     "velocity triple) instead of CVODE's RMS over every component");
+      .def_readwrite("error_norm", &CvodeOptions::error_norm,
+                     "norm of the error and Newton tests: rms (CVODE's), per_node (largest RMS "
+                     "of a node's position or velocity triple) or blended (max(rms, per_node / "
+                     "10))");
   py::class_<ImplicitEulerOptions>(m, "ImplicitEulerOptions")
       .def(py::init<>())
       .def_readwrite("step_s", &ImplicitEulerOptions::step_s)

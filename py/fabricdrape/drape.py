@@ -41,7 +41,7 @@ class EngineOptions:
     rtol: float = 1e-3                 #: CVODE relative tolerance
     atol_position_m: float = 1e-4      #: CVODE absolute tolerance on positions, m
     atol_velocity_m_s: float = 0.1     #: CVODE absolute tolerance on velocities, m/s (docs/engine.md)
-    per_node_error_norm: bool = False  #: CVODE's error test per node instead of RMS over all (docs/engine.md)
+    error_norm: str = "blended"        #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
     euler_step_s: float = 1e-3         #: implicit Euler fixed step, s
     friction: float | None = None      #: Coulomb coefficient (default: fabric's, else 0.3)
@@ -57,7 +57,7 @@ class EngineOptions:
     settle_rtol: float = 1e-6                 #: CVODE relative tolerance
     settle_atol_position_m: float = 1e-7      #: CVODE absolute tolerance on positions, m
     settle_atol_velocity_m_s: float = 1e-3    #: CVODE absolute tolerance on velocities, m/s
-    settle_per_node_error_norm: bool = True   #: error test per node (no single node may jump)
+    settle_error_norm: str = "per_node"       #: error test per node (no single node may jump)
 
 
 @dataclass
@@ -107,7 +107,13 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
     c = d.cvode
     c.rtol, c.atol_position_m, c.atol_velocity_m_s = opt.rtol, opt.atol_position_m, opt.atol_velocity_m_s
     c.max_step_s = opt.max_step_s
-    c.per_node_error_norm = bool(opt.per_node_error_norm)
+    norms = {"rms": _core.ErrorNorm.rms, "per_node": _core.ErrorNorm.per_node,
+             "blended": _core.ErrorNorm.blended}
+    for field_name in ("error_norm", "settle_error_norm"):
+        if getattr(opt, field_name) not in norms:
+            raise InvalidInputError(f"{field_name} = {getattr(opt, field_name)!r}: must be one of "
+                                    f"{', '.join(repr(k) for k in norms)}")
+    c.error_norm = norms[opt.error_norm]
     d.cvode = c
     e = d.implicit_euler
     e.step_s = opt.euler_step_s
@@ -166,7 +172,7 @@ class Run:
         opts = EngineOptions(**{**asdict(o), "alpha_1_s": o.settle_alpha_1_s, "rtol": o.settle_rtol,
                                 "atol_position_m": o.settle_atol_position_m,
                                 "atol_velocity_m_s": o.settle_atol_velocity_m_s,
-                                "per_node_error_norm": o.settle_per_node_error_norm})
+                                "error_norm": o.settle_error_norm})
         scene = DrapeScene(**{**self.scene.__dict__, "x0_m": self.V.copy()})
         nxt = Run(scene, opts)
         mine = self.metrics()

@@ -38,3 +38,13 @@ def test_to_rest_with_a_moving_obstacle_is_refused_before_any_time_is_spent():
     scene = DrapeScene("lift", fabrics.get("cotton-rayon"), mesh, x0, [moving])
     with pytest.raises(InvalidInputError, match="to_rest needs fixed obstacles"):
         run(scene, time_s=0.1, to_rest=True, progress=False, render=False)
+
+
+@pytest.mark.parametrize("field", ["error_norm", "settle_error_norm"])
+def test_an_unknown_error_norm_is_refused_naming_the_field(field):
+    mesh = _core.make_rectangle(0.3, 0.3, 5, 5)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.05)
+    scene = DrapeScene("floor", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.floor(0.0)])
+    with pytest.raises(InvalidInputError, match=f"{field} = 'l2': must be one of 'rms'"):
+        run(scene, time_s=0.01, progress=False, render=False,
+            options=EngineOptions(**{field: "l2"}))

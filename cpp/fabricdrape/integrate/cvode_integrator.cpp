@@ -74,21 +74,28 @@ std::string flag_name(int flag) {
 constexpr double kNoStopTime = 1e300;
 
 
-// CVODE's weighted norm replaced per node (CvodeOptions::per_node_error_norm): the largest
-// weighted RMS sqrt(sum_k (x_k w_k)^2 / 3) over consecutive triples of components. NaN if
-// any component is NaN (CVODE then fails the test, as with its own norm).
-realtype node_max_wrms_norm(N_Vector xv, N_Vector wv) {
+// CVODE's weighted norm replaced (CvodeOptions::error_norm, ErrorNorm): per node, the
+// largest weighted RMS sqrt(sum_k (x_k w_k)^2 / 3) over consecutive triples of components;
+// blended, the larger of CVODE's RMS over all components and the per-node norm divided by
+// kBlendedNormNodeFactor. NaN if any component is NaN (CVODE then fails the test, as with
+// its own norm).
+template <bool Blended>
+realtype node_wrms_norm(N_Vector xv, N_Vector wv) {
   const double* x = N_VGetArrayPointer(xv);
   const double* w = N_VGetArrayPointer(wv);
   const sunindextype len = N_VGetLength(xv);
-  double worst = 0.0;
+  double worst = 0.0, sum = 0.0;
   for (sunindextype i = 0; i + 2 < len; i += 3) {
     const double a = x[i] * w[i], b = x[i + 1] * w[i + 1], c = x[i + 2] * w[i + 2];
     const double s = a * a + b * b + c * c;
     if (std::isnan(s)) return s;
     worst = std::max(worst, s);
+    sum += s;
   }
-  return std::sqrt(worst / 3.0);
+  const double node = std::sqrt(worst / 3.0);
+  if (!Blended) return node;
+  return std::max(len > 0 ? std::sqrt(sum / static_cast<double>(len)) : 0.0,
+                  node / kBlendedNormNodeFactor);
 }
 }  // namespace
 
@@ -401,7 +408,10 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   s.cvode = CVodeCreate(CV_BDF, s.ctx);
   if (!s.y || !s.abstol || !s.cvode) throw SimulationError("CVODE allocation failed");
   // Every vector CVODE makes is a clone of y and inherits its operations.
-  if (options.per_node_error_norm && n % 3 == 0) s.y->ops->nvwrmsnorm = &node_max_wrms_norm;
+  if (n % 3 == 0 && options.error_norm == ErrorNorm::per_node)
+    s.y->ops->nvwrmsnorm = &node_wrms_norm<false>;
+  if (n % 3 == 0 && options.error_norm == ErrorNorm::blended)
+    s.y->ops->nvwrmsnorm = &node_wrms_norm<true>;
   s.check(CVodeSetErrHandlerFn(s.cvode, &Impl::error_handler, &s), "CVodeSetErrHandlerFn");
   s.load_y(x0_m, v0_m_s);
   s.check(CVodeInit(s.cvode, &Impl::rhs, t0_s, s.y), "CVodeInit");

@@ -19,6 +19,25 @@ namespace fabricdrape {
 
 /// Settings of CvodeIntegrator. The error test is per component
 /// |err_i| <= rtol |y_i| + atol_i with atol_i = atol_position_m for x, atol_velocity_m_s for v.
+/// The weighted norm of CVODE's error test and Newton convergence test.
+/// - rms: CVODE's own, the weighted RMS over all 2 #dofs components, in which one
+///   component's error counts 1/sqrt(2 #dofs). Measured on the default shawl (432 nodes):
+///   after a 0.8 ms force pulse (1,200 m/s^2) on a free corner node, BDF's extrapolated
+///   history kept accelerating it at 300-1,000 m/s^2 against its force of -10 m/s^2 for
+///   eight steps, to 3.8 m/s, each step passing the RMS error test (0.5) while that node's
+///   own error was about 15 tolerances. docs/engine.md, "At rest".
+/// - per_node: the largest weighted RMS over the coordinate triples (a node's position, a
+///   node's velocity). No node may be wrong by more than the tolerance; on a drape in motion
+///   every landing node then sets the step (Example 1 took 8,245 steps to 0.6 s, against 787).
+/// - blended: max(rms, per_node / kBlendedNormNodeFactor): the RMS test, but no node's error
+///   may exceed kBlendedNormNodeFactor tolerances. Measured on Example 1 with self-collision
+///   (50 x 50, 0.1 s stops): with the RMS norm a node was launched at 127 m/s within 0.25 ms
+///   off a cloth pair at a 0.9 um gap (the barrier can give it about 4 m/s) and drove another
+///   pair to a gap of 1e-17 m, where the run stalled; with the blended norm it passed.
+enum class ErrorNorm { rms, per_node, blended };
+/// The per-node allowance of ErrorNorm::blended, in tolerances.
+inline constexpr double kBlendedNormNodeFactor = 10.0;
+
 /// Accepted steps in a row shorter than CvodeOptions::stall_step_s that end an integration.
 inline constexpr int kStallSteps = 20;
 
@@ -46,16 +65,9 @@ struct CvodeOptions {
   /// Factor on the step size after a Newton convergence failure, in (0, 1) (CVODE's eta_cf,
   /// CVodeSetEtaConvFail; CVODE's default 0.25).
   double convergence_failure_step_factor = 0.25;
-  /// The norm of CVODE's error test and Newton convergence test: true = per node, the
-  /// largest weighted RMS over the coordinate triples (a node's position, a node's
-  /// velocity; needs 3 | #dofs, else CVODE's norm is kept); false = CVODE's weighted RMS
-  /// over all 2 #dofs components, in which one component's error counts 1/sqrt(2 #dofs).
-  /// Measured on the default shawl (432 nodes): after a 0.8 ms force pulse (1,200 m/s^2)
-  /// on a free corner node, BDF's extrapolated history kept accelerating it at
-  /// 300-1,000 m/s^2 against its force of -10 m/s^2 for eight steps, to 3.8 m/s, each step
-  /// passing the RMS error test (0.5) while that node's own error was about 15 tolerances
-  /// (from its 93 % share of the sum). docs/engine.md, "At rest".
-  bool per_node_error_norm = false;
+  /// The norm of CVODE's error test and Newton convergence test (ErrorNorm); needs
+  /// 3 | #dofs for per_node and blended, else CVODE's RMS is kept.
+  ErrorNorm error_norm = ErrorNorm::rms;
 };
 
 /// CVODE (BDF, Newton) on a SecondOrderProblem, with a sparse direct solve of the reduced

@@ -93,7 +93,7 @@ struct LoneNodeRun {
   double error;
   long steps;
 };
-LoneNodeRun lone_oscillating_node(int nodes, bool per_node) {
+LoneNodeRun lone_oscillating_node(int nodes, ErrorNorm norm) {
   const int n = 3 * nodes;
   const double omega = 20.0;
   LinearProblem p(VectorXd::Ones(n), diagonal(std::vector<double>(n, omega * omega)),
@@ -104,7 +104,7 @@ LoneNodeRun lone_oscillating_node(int nodes, bool per_node) {
   o.rtol = 1e-4;
   o.atol_position_m = 1e-6;
   o.atol_velocity_m_s = 1e-5;
-  o.per_node_error_norm = per_node;
+  o.error_norm = norm;
   CvodeIntegrator cv(p, 0.0, x0, v0, o);
   cv.advance_to(2.0);
   const double amp = x0.head<3>().norm();
@@ -112,22 +112,29 @@ LoneNodeRun lone_oscillating_node(int nodes, bool per_node) {
   return {(cv.x().head<3>() - xe).norm() / amp, cv.stats().steps};
 }
 
-TEST(CvodeIntegrator, PerNodeErrorNormKeepsOneNodeAsAccurateAsAlone) {
+TEST(CvodeIntegrator, PerNodeAndBlendedNormsBoundOneNodesError) {
   // CVODE's RMS norm over 2 * 3 * 600 components lets the one moving node carry an error
   // sqrt(600) = 24.5 times larger per step than it could alone; the per-node norm (largest
   // RMS of a node's position or velocity triple) gives it the accuracy it has alone. The
   // reference is the analytic solution; alone, both norms agree (one node: RMS over 6
   // components against the larger of two triples, within sqrt(2)).
-  const LoneNodeRun alone = lone_oscillating_node(1, false);
-  const LoneNodeRun rms = lone_oscillating_node(600, false);
-  const LoneNodeRun node = lone_oscillating_node(600, true);
+  // The blended norm lets the node carry at most kBlendedNormNodeFactor = 10 tolerances
+  // (the RMS norm here: up to sqrt(3600 / 3) = 34.6), so its error lies in between.
+  const LoneNodeRun alone = lone_oscillating_node(1, ErrorNorm::rms);
+  const LoneNodeRun rms = lone_oscillating_node(600, ErrorNorm::rms);
+  const LoneNodeRun node = lone_oscillating_node(600, ErrorNorm::per_node);
+  const LoneNodeRun blended = lone_oscillating_node(600, ErrorNorm::blended);
   std::printf("[ lone node ] error alone %.3g (%ld steps), among 600 nodes: RMS norm %.3g "
-              "(%ld steps), per-node norm %.3g (%ld steps)\n",
-              alone.error, alone.steps, rms.error, rms.steps, node.error, node.steps);
+              "(%ld steps), per-node norm %.3g (%ld steps), blended %.3g (%ld steps)\n",
+              alone.error, alone.steps, rms.error, rms.steps, node.error, node.steps,
+              blended.error, blended.steps);
   EXPECT_GT(rms.error, 5.0 * alone.error);  // the diluted test: much less accurate
   EXPECT_LT(node.error, 2.0 * alone.error);
   EXPECT_GT(node.error, 0.25 * alone.error);
   EXPECT_LT(rms.steps, node.steps);
+  EXPECT_LT(blended.error, 0.7 * rms.error);
+  EXPECT_GT(blended.error, 1.5 * node.error);
+  EXPECT_LT(blended.steps, node.steps);
 }
 
 TEST(CvodeIntegrator, StepReturnsIncreasingTimesAndReinitRestarts) {
