@@ -35,6 +35,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 
 from fabricdrape import _core, fabrics, obstacles  # noqa: E402
 from fabricdrape.drape import DrapeScene, EngineOptions, Run  # noqa: E402
+from fabricdrape.errors import SimulationError  # noqa: E402
 
 
 def scene(nodes: int, size: float = 1.0, radius: float = 0.125) -> DrapeScene:
@@ -89,6 +90,17 @@ def report_run(r: Run) -> dict:
     return m
 
 
+def report_failure_or_run(make_run) -> dict | None:
+    """report_run(make_run()), or the failure's message and wall time if the run stops with a
+    SimulationError (e.g. the integrator's stall guard): a failed run is a result here."""
+    t0 = time.perf_counter()
+    try:
+        return report_run(make_run())
+    except SimulationError as exc:
+        print(f"FAILED after {time.perf_counter() - t0:.1f} s wall: {exc}")
+        return None
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quick", action="store_true")
@@ -100,11 +112,12 @@ def main() -> int:
 
     print(f"== 1a. CVODE, defaults without self-collision, {nodes} x {nodes} nodes, "
           f"{t_end} s simulated")
-    off = report_run(drape(nodes, t_end, self_collision=False))
+    off = report_failure_or_run(lambda: drape(nodes, t_end, self_collision=False))
     print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
     print(f"== 1b. CVODE, defaults (self-collision on), {nodes} x {nodes} nodes, {t_end} s simulated")
-    on = report_run(drape(nodes, t_end))
-    print(f"self-collision costs {on['wall_time_s'] / off['wall_time_s']:.2f} x the run without")
+    on = report_failure_or_run(lambda: drape(nodes, t_end))
+    if on and off:
+        print(f"self-collision costs {on['wall_time_s'] / off['wall_time_s']:.2f} x the run without")
 
     print(f"== 2. equal accuracy over the first {window} s "
           "(error = RMS node distance to a tight CVODE run)")

@@ -41,7 +41,7 @@ class EngineOptions:
     rtol: float = 1e-3                 #: CVODE relative tolerance
     atol_position_m: float = 1e-4      #: CVODE absolute tolerance on positions, m
     atol_velocity_m_s: float = 0.1     #: CVODE absolute tolerance on velocities, m/s (docs/engine.md)
-    error_norm: str = "blended"        #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
+    error_norm: str = "rms"            #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
     euler_step_s: float = 1e-3         #: implicit Euler fixed step, s
     friction: float | None = None      #: Coulomb coefficient (default: fabric's, else 0.3)

@@ -17,8 +17,6 @@
 
 namespace fabricdrape {
 
-/// Settings of CvodeIntegrator. The error test is per component
-/// |err_i| <= rtol |y_i| + atol_i with atol_i = atol_position_m for x, atol_velocity_m_s for v.
 /// The weighted norm of CVODE's error test and Newton convergence test.
 /// - rms: CVODE's own, the weighted RMS over all 2 #dofs components, in which one
 ///   component's error counts 1/sqrt(2 #dofs). Measured on the default shawl (432 nodes):
@@ -33,7 +31,10 @@ namespace fabricdrape {
 ///   may exceed kBlendedNormNodeFactor tolerances. Measured on Example 1 with self-collision
 ///   (50 x 50, 0.1 s stops): with the RMS norm a node was launched at 127 m/s within 0.25 ms
 ///   off a cloth pair at a 0.9 um gap (the barrier can give it about 4 m/s) and drove another
-///   pair to a gap of 1e-17 m, where the run stalled; with the blended norm it passed.
+///   pair to a gap of 1e-17 m, where the run stalled; with the blended norm that run passed.
+///   No norm prevents such stalls, though: py/sphere.py's Example 1 stalls with blended and
+///   passes with rms. Without self-collision Example 1 took 1,712-1,877 steps with blended
+///   against 2,400-3,330 with rms (three start heights each). docs/engine.md.
 enum class ErrorNorm { rms, per_node, blended };
 /// The per-node allowance of ErrorNorm::blended, in tolerances.
 inline constexpr double kBlendedNormNodeFactor = 10.0;
@@ -41,6 +42,8 @@ inline constexpr double kBlendedNormNodeFactor = 10.0;
 /// Accepted steps in a row shorter than CvodeOptions::stall_step_s that end an integration.
 inline constexpr int kStallSteps = 20;
 
+/// Settings of CvodeIntegrator. The error test is per component
+/// |err_i| <= rtol |y_i| + atol_i with atol_i = atol_position_m for x, atol_velocity_m_s for v.
 struct CvodeOptions {
   double rtol = 1e-5;               ///< relative tolerance, > 0 (dimensionless)
   double atol_position_m = 1e-6;    ///< absolute tolerance on positions, > 0, m

@@ -40,11 +40,10 @@ struct DrapeOptions {
     // then failed at t = 1 s with CV_REPTD_RHSFUNC_ERR (ten halvings from 3.3 ms still met
     // inadmissible trial states); 0.7 took 928 steps.
     o.convergence_failure_step_factor = 0.25;
-    // No node may carry more than 10 tolerances of error (ErrorNorm::blended): with CVODE's
-    // RMS norm a node of Example 1 with self-collision was launched at 127 m/s and the run
-    // stalled; Example 1 without self-collision took 1,712 steps against 2,662 (one run each,
-    // docs/engine.md).
-    o.error_norm = ErrorNorm::blended;
+    // The error norm stays CVODE's RMS (ErrorNorm::rms). ErrorNorm::blended took 1,712-1,877
+    // steps against 2,400-3,330 for Example 1 without self-collision (three start heights),
+    // but with self-collision py/sphere.py's Example 1 stopped at a stall at 0.41 s with it
+    // and finished with rms (docs/engine.md, "Error norm").
     return o;
   }();
   ImplicitEulerOptions implicit_euler;
