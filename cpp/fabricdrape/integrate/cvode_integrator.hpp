@@ -30,8 +30,9 @@ namespace fabricdrape {
 /// - blended: max(rms, per_node / kBlendedNormNodeFactor): the RMS test, but no node's error
 ///   may exceed kBlendedNormNodeFactor tolerances. Measured on Example 1 with self-collision
 ///   (50 x 50, 0.1 s stops): with the RMS norm a node was launched at 127 m/s within 0.25 ms
-///   off a cloth pair at a 0.9 um gap (the barrier can give it about 4 m/s) and drove another
-///   pair to a gap of 1e-17 m, where the run stalled; with the blended norm that run passed.
+///   off a cloth pair at a 0.9 um gap (the barrier can give about 4 m/s per unit of pair
+///   weight) and drove another pair to a gap of 1e-17 m, where the run stalled; with the
+///   blended norm that run passed.
 ///   No norm prevents such stalls, though: py/sphere.py's Example 1 stalls with blended and
 ///   passes with rms. Without self-collision Example 1 took 1,712-1,877 steps with blended
 ///   against 2,400-3,330 with rms (three start heights each). docs/engine.md.
