@@ -67,7 +67,10 @@ void define_cloth_model(py::module_& m) {
                             const std::vector<PosedObstacle>& obst) {
         return c.admissible(x, obst);
       }, py::arg("x_m"), py::arg("obstacles"))
-      .def("energies", &ClothModel::energies, py::arg("x_m"), py::arg("obstacles"))
+      .def("energies", [](const ClothModel& c, const Eigen::VectorXd& x,
+                          const std::vector<PosedObstacle>& obstacles) {
+        return c.energies(x, obstacles);
+      }, py::arg("x_m"), py::arg("obstacles"))
       .def("strains", [](const ClothModel& c, const Eigen::VectorXd& x) {
         return c.membrane().strains(x);
       }, py::arg("x_m"), "Green strains per triangle at x (3 #V, m).")

@@ -39,6 +39,7 @@ void define_drape(py::module_& m) {
       .def_readwrite("initial_step_s", &CvodeOptions::initial_step_s)
       .def_readwrite("max_num_steps", &CvodeOptions::max_num_steps)
       .def_readwrite("max_order", &CvodeOptions::max_order)
+      .def_readwrite("stability_limit_detection", &CvodeOptions::stability_limit_detection)
       .def_readwrite("max_nonlinear_iterations", &CvodeOptions::max_nonlinear_iterations)
       .def_readwrite("nonlinear_convergence_coefficient",
                      &CvodeOptions::nonlinear_convergence_coefficient)
@@ -58,7 +59,10 @@ void define_drape(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("integrator", &DrapeOptions::integrator)
       .def_readwrite("cvode", &DrapeOptions::cvode)
-      .def_readwrite("implicit_euler", &DrapeOptions::implicit_euler);
+      .def_readwrite("implicit_euler", &DrapeOptions::implicit_euler)
+      .def_readwrite("energy_growth_limit", &DrapeOptions::energy_growth_limit,
+                     "CVODE only: refuse a converged step that adds more than this fraction of "
+                     "the energy scale while every obstacle is at rest; 0 = off");
   py::class_<RestTolerances>(m, "RestTolerances")
       .def(py::init<>())
       .def_readwrite("rms_speed_m_s", &RestTolerances::rms_speed_m_s)
@@ -78,6 +82,8 @@ void define_drape(py::module_& m) {
       .def_property_readonly("v", &Drape::v, "3 #V velocities, m/s")
       .def("stats", &Drape::stats)
       .def_property_readonly("inadmissible_states", &Drape::inadmissible_states)
+      .def_property_readonly("energy_refusals", &Drape::energy_refusals,
+                             "converged steps refused by the energy guard")
       .def_property_readonly("ccd_refusals", &Drape::ccd_refusals,
                              "converged steps refused by continuous collision detection")
       .def("kinetic_energy_J", &Drape::kinetic_energy_J)

@@ -43,6 +43,7 @@ class EngineOptions:
     atol_velocity_m_s: float = 0.1     #: CVODE absolute tolerance on velocities, m/s (docs/engine.md)
     error_norm: str = "rms"            #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
+    energy_growth_limit: float = 1e-2  #: CVODE: refuse a step adding more than this fraction of the energy scale (obstacles at rest; docs/engine.md, "Energy guard")
     euler_step_s: float = 1e-3         #: implicit Euler fixed step, s
     friction: float | None = None      #: Coulomb coefficient (default: fabric's, else 0.3)
     thickness_m: float | None = None   #: cloth thickness, m (default: the fabric's); half is the contact offset (else 0.5 mm)
@@ -115,6 +116,10 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
                                     f"{', '.join(repr(k) for k in norms)}")
     c.error_norm = norms[opt.error_norm]
     d.cvode = c
+    if not (np.isfinite(opt.energy_growth_limit) and opt.energy_growth_limit >= 0):
+        raise InvalidInputError(f"energy_growth_limit = {opt.energy_growth_limit!r}: must be "
+                                "finite and >= 0 (0 = off)")
+    d.energy_growth_limit = float(opt.energy_growth_limit)
     e = d.implicit_euler
     e.step_s = opt.euler_step_s
     d.implicit_euler = e
@@ -158,7 +163,7 @@ class Run:
         self.before = {"steps": 0, "rhs_evals": 0, "jacobian_evals": 0, "factorizations": 0,
                        "forced_jacobian_updates": 0, "nonlinear_convergence_failures": 0,
                        "error_test_failures": 0, "inadmissible_trial_states": 0,
-                       "ccd_refusals": 0,
+                       "ccd_refusals": 0, "energy_refusals": 0,
                        "time_in_forces_s": 0.0, "time_in_jacobians_s": 0.0,
                        "time_in_factorization_s": 0.0, "time_in_solves_s": 0.0}
 
@@ -237,6 +242,7 @@ class Run:
             "error_test_failures": st.error_test_failures,
             "inadmissible_trial_states": self.drape.inadmissible_states,
             "ccd_refusals": self.drape.ccd_refusals,
+            "energy_refusals": self.drape.energy_refusals,
             "time_in_forces_s": st.forces_time_s,
             "time_in_jacobians_s": st.jacobians_time_s,
             "time_in_factorization_s": st.factorization_time_s,

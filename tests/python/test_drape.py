@@ -48,3 +48,13 @@ def test_an_unknown_error_norm_is_refused_naming_the_field(field):
     with pytest.raises(InvalidInputError, match=f"{field} = 'l2': must be one of 'rms'"):
         run(scene, time_s=0.01, progress=False, render=False,
             options=EngineOptions(**{field: "l2"}))
+
+
+@pytest.mark.parametrize("bad", [-0.01, float("nan")])
+def test_a_bad_energy_growth_limit_is_refused_naming_the_field(bad):
+    mesh = _core.make_rectangle(0.3, 0.3, 5, 5)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.05)
+    scene = DrapeScene("floor", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.floor(0.0)])
+    with pytest.raises(InvalidInputError, match="energy_growth_limit = .*: must be finite and >= 0"):
+        run(scene, time_s=0.01, progress=False, render=False,
+            options=EngineOptions(energy_growth_limit=bad))

@@ -442,6 +442,8 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
 
   s.check(CVodeSetMaxNumSteps(s.cvode, options.max_num_steps), "CVodeSetMaxNumSteps");
   s.check(CVodeSetMaxOrd(s.cvode, options.max_order), "CVodeSetMaxOrd");
+  s.check(CVodeSetStabLimDet(s.cvode, options.stability_limit_detection ? SUNTRUE : SUNFALSE),
+          "CVodeSetStabLimDet");
   s.check(CVodeSetMaxNonlinIters(s.cvode, options.max_nonlinear_iterations),
           "CVodeSetMaxNonlinIters");
   s.check(CVodeSetNonlinConvCoef(s.cvode, options.nonlinear_convergence_coefficient),

@@ -64,6 +64,9 @@ struct CvodeOptions {
   double stall_step_s = 1e-10;
   long max_num_steps = 100000;      ///< max accepted steps per advance_to() call, > 0
   int max_order = 5;                ///< max BDF order, 1..5
+  /// CVODE's BDF stability limit detection (CVodeSetStabLimDet): lowers the order when
+  /// an oscillatory mode sits near the edge of BDF3-5's stability region.
+  bool stability_limit_detection = false;
   int max_nonlinear_iterations = 3;  ///< Newton iterations per step before it fails (CVODE: 3)
   double nonlinear_convergence_coefficient = 0.1;  ///< CVODE's Newton tolerance factor (0.1)
   /// Factor on the step size after a Newton convergence failure, in (0, 1) (CVODE's eta_cf,

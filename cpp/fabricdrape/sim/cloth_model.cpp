@@ -415,7 +415,8 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
 }
 
 ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
-                                   const std::vector<PosedObstacle>& obstacles) const {
+                                   const std::vector<PosedObstacle>& obstacles,
+                                   const SelfContactCandidates* sc) const {
   ClothEnergies e;
   e.membrane_J = membrane_->value(x);
   e.bending_J = bending_->value(x);
@@ -423,7 +424,7 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
   e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
   for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
     e.contact_J += bv.barrier.value(x);
-  e.self_contact_J = self_contact_ ? self_contact_->value(x) : 0.0;
+  if (self_contact_) e.self_contact_J = sc ? self_contact_->value(x, *sc) : self_contact_->value(x);
   return e;
 }
 

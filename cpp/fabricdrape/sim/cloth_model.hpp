@@ -258,9 +258,11 @@ class ClothModel {
                  JacobianKind kind = JacobianKind::exact,
                  const SelfContactCandidates* self_candidates = nullptr) const;
 
-  /// Potential energies by term, J.
+  /// Potential energies by term, J. `self_candidates`: broad-phase candidates valid at x
+  /// (as in forces()); nullptr runs the self-contact broad phase here.
   ClothEnergies energies(const Eigen::Ref<const Eigen::VectorXd>& x_m,
-                         const std::vector<PosedObstacle>& obstacles) const;
+                         const std::vector<PosedObstacle>& obstacles,
+                         const SelfContactCandidates* self_candidates = nullptr) const;
 
  private:
   ClothMesh mesh_;

@@ -9,11 +9,16 @@
 
 namespace fabricdrape {
 
-ClothProblem::ClothProblem(const Scene& scene, SimTK::State state)
+ClothProblem::ClothProblem(const Scene& scene, SimTK::State state, double energy_growth_limit)
     : scene_(scene), work_(state), accepted_(std::move(state)), pattern_(scene.model().mesh()),
-      membrane_assembly_(scene.model().membrane(), pattern_) {
+      membrane_assembly_(scene.model().membrane(), pattern_),
+      energy_growth_limit_(energy_growth_limit) {
+  if (!(std::isfinite(energy_growth_limit) && energy_growth_limit >= 0))
+    throw InvalidInput("ClothProblem", {{"energy_growth_limit", format_number(energy_growth_limit),
+                                         "must be finite and >= 0 (0 = off)"}});
   last_accepted_t_ = accepted_.getTime();
   accepted_x_ = scene_.cloth().positions(accepted_);
+  accepted_v_ = scene_.cloth().velocities(accepted_);
   {
     SimTK::State s0 = accepted_;
     scene_.system().realize(s0, SimTK::Stage::Velocity);
@@ -22,6 +27,7 @@ ClothProblem::ClothProblem(const Scene& scene, SimTK::State state)
   const Eigen::VectorXd& m = scene_.model().masses_kg();
   masses3_.resize(3 * m.size());
   for (Eigen::Index i = 0; i < m.size(); ++i) masses3_.segment<3>(3 * i).setConstant(m(i));
+  floor_J_ = m.sum() * scene_.model().options().gravity_m_s2.norm() * kEnergyGuardFloorHeight_m;
 }
 
 Eigen::Index ClothProblem::num_dofs() const { return masses3_.size(); }
@@ -69,7 +75,7 @@ bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>&
     if (scene_.model().path_admissible(accepted_x_, x, accepted_obstacles_,
                                        scene_.cloth().posed_obstacles(work_),
                                        scene_.cloth().self_candidate_cache(work_)))
-      return true;
+      return energy_admissible(x, v);
   } catch (const SimulationError& e) {
     refuse(e.what());
     return false;
@@ -78,6 +84,54 @@ bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>&
          "the cloth (continuous collision detection)");
   ++ccd_refusals_;
   return false;
+}
+
+namespace {
+bool at_rest(const std::vector<PosedObstacle>& obstacles) {
+  for (const PosedObstacle& o : obstacles)
+    if (!o.linear_velocity_m_s().isZero(0.0) || !o.angular_velocity_rad_s().isZero(0.0))
+      return false;
+  return true;
+}
+}  // namespace
+
+double ClothProblem::total_energy_J(const SimTK::State& s, const Eigen::Ref<const Eigen::VectorXd>& x,
+                                    const Eigen::Ref<const Eigen::VectorXd>& v,
+                                    double& scale_J) const {
+  const SelfContactCandidateCache* cache = scene_.cloth().self_candidate_cache(s);
+  const ClothEnergies e = scene_.model().energies(x, scene_.cloth().posed_obstacles(s),
+                                                  cache ? &cache->candidates : nullptr);
+  const double kinetic_J = 0.5 * v.cwiseProduct(masses3_).dot(v);
+  scale_J = kinetic_J + e.membrane_J + e.bending_J + std::abs(e.contact_J) +
+            std::abs(e.self_contact_J) + floor_J_;
+  return kinetic_J + e.total_J();
+}
+
+bool ClothProblem::energy_admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const Eigen::Ref<const Eigen::VectorXd>& v) {
+  if (energy_growth_limit_ == 0.0 || !at_rest(accepted_obstacles_) ||
+      !at_rest(scene_.cloth().posed_obstacles(work_)))
+    return true;
+  const double e_trial = total_energy_J(work_, x, v, trial_scale_J_);
+  if (!std::isfinite(accepted_energy_J_)) {  // not known yet: E at the accepted state
+    SimTK::State s = accepted_;  // (accepted_ holds x and v; its prescribed poses may be old)
+    load(s, last_accepted_t_, accepted_x_, accepted_v_, false);
+    accepted_energy_J_ = total_energy_J(s, accepted_x_, accepted_v_, accepted_scale_J_);
+  }
+  const double allowed_J = energy_growth_limit_ * accepted_scale_J_;
+  if (e_trial - accepted_energy_J_ > allowed_J) {
+    ++energy_refusals_;
+    refuse("energy guard: the total energy would grow by " +
+           format_number(e_trial - accepted_energy_J_, 4) + " J in one step (from " +
+           format_number(accepted_energy_J_, 6) + " to " + format_number(e_trial, 6) +
+           " J), more than energy_growth_limit x scale = " + format_number(allowed_J, 4) +
+           " J; with every obstacle at rest no step may add energy");
+    return false;
+  }
+  trial_energy_J_ = e_trial;
+  trial_x_ = x;
+  trial_v_ = v;
+  return true;
 }
 
 ForceStatus ClothProblem::forces(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -165,6 +219,15 @@ void ClothProblem::on_step_accepted(double t, const Eigen::Ref<const Eigen::Vect
   accepted_.setTime(t);
   scene_.cloth().set_state(accepted_, x, v);
   accepted_x_ = x;
+  accepted_v_ = v;
+  // The accepted state is the last converged trial the guard saw (CVODE accepts the
+  // iterate it checked); anything else is recomputed at the next trial.
+  if (energy_growth_limit_ > 0 && trial_x_.size() == x.size() && trial_x_ == x && trial_v_ == v) {
+    accepted_energy_J_ = trial_energy_J_;
+    accepted_scale_J_ = trial_scale_J_;
+  } else {
+    accepted_energy_J_ = std::numeric_limits<double>::quiet_NaN();
+  }
   if (scene_.num_obstacles() == 0) {
     last_accepted_t_ = t;
     return;

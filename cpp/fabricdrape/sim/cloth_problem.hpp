@@ -5,6 +5,7 @@
 
 #include <Simbody.h>
 
+#include <limits>
 #include <string>
 
 #include "fabricdrape/integrate/second_order_problem.hpp"
@@ -14,6 +15,11 @@
 
 namespace fabricdrape {
 
+/// Height, m, whose potential energy in the cloth's weight (M g x this) is added to the scale
+/// of the energy guard (ClothProblem), so a cloth at rest with almost no elastic or kinetic
+/// energy is not held to a vanishing allowance.
+inline constexpr double kEnergyGuardFloorHeight_m = 1e-3;
+
 /// A loosened contact makes the Jacobian stale when (stiffness excess) * h^2 exceeds this
 /// times the node's mass (ClothProblem::stiffness_changed() says why 1).
 inline constexpr double kStaleContactStiffnessRatio = 1.0;
@@ -21,7 +27,23 @@ inline constexpr double kStaleContactStiffnessRatio = 1.0;
 class ClothProblem : public SecondOrderProblem {
  public:
   /// `scene` must outlive the problem; `state` is a State of scene.system() (initial_state()).
-  ClothProblem(const Scene& scene, SimTK::State state);
+  ///
+  /// Energy guard, `energy_growth_limit` (dimensionless, finite, >= 0; 0 = off). With every
+  /// obstacle at rest, the cloth is a passive system: gravity and the elastic and barrier
+  /// energies are conservative, and the damping, friction and contact damping only
+  /// dissipate, so the total energy E = kinetic + potential can only fall. A converged state
+  /// (admissible()) with E above that of the last accepted state by more than
+  /// energy_growth_limit x S (S = kinetic + membrane + bending + |contact| + |self-contact|
+  /// energy of the last accepted state, plus M g kEnergyGuardFloorHeight_m) was made by the
+  /// integrator, not by the physics, and is refused like an inadmissible one, so CVODE
+  /// retries with a smaller step. Why: measured on Example 1 with self-collision (25 x 25),
+  /// BDF steps at a whipping corner raised E from 0.12 to 0.31 J within 3 ms and launched
+  /// nodes at 18-24 m/s, which then drove a cloth pair to a gap of 1e-15 m, where the run
+  /// stalled (docs/engine.md, "Self-collision stalls"). Off while any obstacle moves (its
+  /// prescribed motion does work on the cloth). Meant for CVODE, which calls admissible()
+  /// only on converged iterates; not for a solver that checks its Newton iterates with it.
+  /// Throws InvalidInput for a negative or non-finite limit.
+  ClothProblem(const Scene& scene, SimTK::State state, double energy_growth_limit = 0.0);
 
   Eigen::Index num_dofs() const override;
   Eigen::VectorXd masses_kg() const override;
@@ -63,6 +85,8 @@ class ClothProblem : public SecondOrderProblem {
   /// Converged iterates refused by continuous collision detection alone (their end state
   /// was admissible, the path from the last accepted state was not).
   long ccd_refusals() const { return ccd_refusals_; }
+  /// Converged iterates refused by the energy guard alone (see the constructor).
+  long energy_refusals() const { return energy_refusals_; }
 
  private:
   // Sets time, prescribed motion and Z, realizes to Velocity; false if not admissible
@@ -89,10 +113,27 @@ class ClothProblem : public SecondOrderProblem {
                                  const Eigen::Ref<const Eigen::VectorXd>& v,
                                  Eigen::SparseMatrix<double>& K, Eigen::SparseMatrix<double>& C);
 
+  // Total energy (kinetic + potential), J, of a state loaded into `s`, and the guard's
+  // scale S there (see the constructor).
+  double total_energy_J(const SimTK::State& s, const Eigen::Ref<const Eigen::VectorXd>& x,
+                        const Eigen::Ref<const Eigen::VectorXd>& v, double& scale_J) const;
+  // The energy guard on the trial state loaded in work_: true if it passes (or is off).
+  bool energy_admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
+                         const Eigen::Ref<const Eigen::VectorXd>& v);
+
   Triplets K_, C_, outside_, outside_C_;
   std::string last_refusal_;
   long inadmissible_ = 0;
   long ccd_refusals_ = 0;
+  long energy_refusals_ = 0;
+  double energy_growth_limit_ = 0.0;
+  double floor_J_ = 0.0;  // M g kEnergyGuardFloorHeight_m
+  // E and S at the last accepted state (NaN: not known yet), and at the last trial that
+  // passed the guard (trial_x_, trial_v_), which is usually the next accepted state.
+  double accepted_energy_J_ = std::numeric_limits<double>::quiet_NaN();
+  double accepted_scale_J_ = 0.0;
+  double trial_energy_J_ = 0.0, trial_scale_J_ = 0.0;
+  Eigen::VectorXd trial_x_, trial_v_, accepted_v_;
   Eigen::VectorXd accepted_x_;  // positions of accepted_, m (the CCD's start)
   std::vector<PosedObstacle> accepted_obstacles_;  // obstacles posed at accepted_
   std::vector<double> jacobian_contact_stiffness_;

@@ -62,7 +62,9 @@ Drape::Drape(Scene& scene, DrapeOptions options) : scene_(scene), options_(std::
     v.throw_if_any();
   }
   if (const SelfContactBarrier* self = cloth.model().self_contact()) check_self_start(*self, x0);
-  problem_ = std::make_unique<ClothProblem>(scene_, s0);
+  problem_ = std::make_unique<ClothProblem>(
+      scene_, s0,
+      options_.integrator == IntegratorKind::cvode ? options_.energy_growth_limit : 0.0);
   if (options_.integrator == IntegratorKind::cvode)
     cvode_ = std::make_unique<CvodeIntegrator>(*problem_, 0.0, x0, v0, options_.cvode);
   else

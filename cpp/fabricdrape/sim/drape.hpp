@@ -47,6 +47,12 @@ struct DrapeOptions {
     return o;
   }();
   ImplicitEulerOptions implicit_euler;
+  /// CVODE only: the energy guard of ClothProblem (a converged step that adds more than this
+  /// fraction of the energy scale while every obstacle is at rest is refused); 0 = off.
+  /// Measured on Example 1 with self-collision (25 x 25, 2 s, five start heights, rms and
+  /// blended norms): 3 of 10 runs stalled without the guard, none with 1e-2 (docs/engine.md,
+  /// "Energy guard").
+  double energy_growth_limit = 1e-2;
 };
 
 /// Rest criteria: the cloth is at rest when both hold.
@@ -84,6 +90,8 @@ class Drape {
   long inadmissible_states() const { return problem_->inadmissible_states(); }
   /// Of those, the converged steps refused by continuous collision detection alone.
   long ccd_refusals() const { return problem_->ccd_refusals(); }
+  /// Converged steps refused by the energy guard (DrapeOptions::energy_growth_limit).
+  long energy_refusals() const { return problem_->energy_refusals(); }
 
   /// Kinetic energy 1/2 sum m_i |v_i|^2, J.
   double kinetic_energy_J() const;

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "support/seed_fabrics.hpp"
@@ -18,7 +20,8 @@ struct Fixture {
   std::unique_ptr<ClothProblem> problem;
   Eigen::VectorXd x0;
 
-  explicit Fixture(bool self_collision = false) {
+  explicit Fixture(bool self_collision = false, double energy_growth_limit = 0.0,
+                   const Eigen::Vector3d& sphere_velocity_m_s = Eigen::Vector3d::Zero()) {
     ClothModelOptions o;
     o.self_collision = self_collision;
     model = std::make_shared<ClothModel>(make_rectangle(0.2, 0.2, 4, 4),
@@ -27,8 +30,11 @@ struct Fixture {
     x0.resize(3 * X.rows());
     for (Eigen::Index i = 0; i < X.rows(); ++i) x0.segment<3>(3 * i) = X.row(i).transpose();
     scene = std::make_unique<Scene>(model, x0);
-    scene->add_fixed_obstacle(Sphere{0.1}, Pose{});
-    problem = std::make_unique<ClothProblem>(*scene, scene->initial_state());
+    if (sphere_velocity_m_s.isZero())
+      scene->add_fixed_obstacle(Sphere{0.1}, Pose{});
+    else
+      scene->add_moving_obstacle(Sphere{0.1}, Pose{}, sphere_velocity_m_s);
+    problem = std::make_unique<ClothProblem>(*scene, scene->initial_state(), energy_growth_limit);
   }
 };
 
@@ -91,4 +97,54 @@ TEST(ClothProblem, SelfIntersectingStateIsARefusalInEveryEvaluation) {
   EXPECT_FALSE(f.problem->admissible(0.0, x, v));
   EXPECT_EQ(f.problem->inadmissible_states(), before + 3);
   EXPECT_EQ(f.problem->forces(0.0, f.x0, v, F), ForceStatus::ok);
+}
+
+// The energy guard against free fall (the reference): the flat sheet at rest 5 cm above the
+// sphere (no contact; membrane, bending and kinetic energy 0) dropped rigidly by d = 1 cm.
+// At the free-fall speed sqrt(2 g d) the total energy is unchanged; the guard allows a growth
+// of limit x S with S = M g kEnergyGuardFloorHeight_m here, and is tested at half and twice
+// that allowance.
+TEST(ClothProblem, EnergyGuardRefusesAStepThatAddsEnergyAgainstFreeFall) {
+  const double limit = 1e-2, d = 0.01;
+  Fixture f(false, limit);
+  const double g = kStandardGravity_m_s2;
+  const double allowed_J_per_kg = limit * g * kEnergyGuardFloorHeight_m;  // / M
+  Eigen::VectorXd x = f.x0;
+  for (Eigen::Index i = 0; i < x.size() / 3; ++i) x(3 * i + 1) -= d;
+  auto falling = [&](double kinetic_J_per_kg) {  // uniform downward velocity
+    Eigen::VectorXd v = Eigen::VectorXd::Zero(x.size());
+    for (Eigen::Index i = 0; i < v.size() / 3; ++i) v(3 * i + 1) = -std::sqrt(2 * kinetic_J_per_kg);
+    return v;
+  };
+  EXPECT_TRUE(f.problem->admissible(0.001, x, falling(g * d))) << f.problem->last_refusal();
+  EXPECT_TRUE(f.problem->admissible(0.001, x, falling(g * d + 0.5 * allowed_J_per_kg)))
+      << f.problem->last_refusal();
+  EXPECT_EQ(f.problem->energy_refusals(), 0);
+  EXPECT_FALSE(f.problem->admissible(0.001, x, falling(g * d + 2.0 * allowed_J_per_kg)));
+  EXPECT_NE(f.problem->last_refusal().find("energy guard"), std::string::npos)
+      << f.problem->last_refusal();
+  EXPECT_EQ(f.problem->energy_refusals(), 1);
+  // Off (limit 0), the same state passes.
+  Fixture off(false, 0.0);
+  EXPECT_TRUE(off.problem->admissible(0.001, x, falling(g * d + 2.0 * allowed_J_per_kg)));
+}
+
+// A moving obstacle does work on the cloth: the guard stands aside.
+TEST(ClothProblem, EnergyGuardIsOffWhileAnObstacleMoves) {
+  Fixture f(false, 1e-2, Eigen::Vector3d(0.0, -0.1, 0.0));
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(f.x0.size());
+  for (Eigen::Index i = 0; i < v.size() / 3; ++i) v(3 * i) = 1.0;  // 0.5 J/kg, no fall
+  EXPECT_TRUE(f.problem->admissible(0.001, f.x0, v)) << f.problem->last_refusal();
+  EXPECT_EQ(f.problem->energy_refusals(), 0);
+}
+
+TEST(ClothProblem, EnergyGuardLimitIsValidated) {
+  for (double bad : {-1e-3, std::numeric_limits<double>::quiet_NaN()}) {
+    try {
+      Fixture f(false, bad);
+      ADD_FAILURE() << "accepted energy_growth_limit " << bad;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("energy_growth_limit"), std::string::npos) << e.what();
+    }
+  }
 }
