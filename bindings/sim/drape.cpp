@@ -40,6 +40,7 @@ void define_drape(py::module_& m) {
       .def_readwrite("max_num_steps", &CvodeOptions::max_num_steps)
       .def_readwrite("max_order", &CvodeOptions::max_order)
       .def_readwrite("stability_limit_detection", &CvodeOptions::stability_limit_detection)
+      .def_readwrite("recover_inadmissible_iterates", &CvodeOptions::recover_inadmissible_iterates)
       .def_readwrite("max_nonlinear_iterations", &CvodeOptions::max_nonlinear_iterations)
       .def_readwrite("nonlinear_convergence_coefficient",
                      &CvodeOptions::nonlinear_convergence_coefficient)

@@ -164,6 +164,7 @@ class Run:
                        "forced_jacobian_updates": 0, "nonlinear_convergence_failures": 0,
                        "error_test_failures": 0, "inadmissible_trial_states": 0,
                        "ccd_refusals": 0, "energy_refusals": 0,
+                       "newton_restarts": 0, "newton_backtracks": 0,
                        "time_in_forces_s": 0.0, "time_in_jacobians_s": 0.0,
                        "time_in_factorization_s": 0.0, "time_in_solves_s": 0.0}
 
@@ -243,6 +244,8 @@ class Run:
             "inadmissible_trial_states": self.drape.inadmissible_states,
             "ccd_refusals": self.drape.ccd_refusals,
             "energy_refusals": self.drape.energy_refusals,
+            "newton_restarts": st.newton_restarts,
+            "newton_backtracks": st.newton_backtracks,
             "time_in_forces_s": st.forces_time_s,
             "time_in_jacobians_s": st.jacobians_time_s,
             "time_in_factorization_s": st.factorization_time_s,

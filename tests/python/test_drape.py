@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from fabricdrape import _core, fabrics, obstacles
-from fabricdrape.drape import DrapeScene, EngineOptions, run
+from fabricdrape.drape import DrapeScene, EngineOptions, Run, run
 from fabricdrape.errors import InvalidInputError
 
 
@@ -58,3 +58,44 @@ def test_a_bad_energy_growth_limit_is_refused_naming_the_field(bad):
     with pytest.raises(InvalidInputError, match="energy_growth_limit = .*: must be finite and >= 0"):
         run(scene, time_s=0.01, progress=False, render=False,
             options=EngineOptions(energy_growth_limit=bad))
+
+
+def test_the_energy_guard_keeps_a_self_colliding_drape_passive_and_running():
+    """Example 1 with self-collision at 25 x 25 nodes, started 3 mm higher, blended norm,
+    0.5 s. With every obstacle fixed the total energy can only fall (every non-conservative
+    force dissipates). Measured 2026-12-18: without the guard (energy_growth_limit = 0) BDF
+    steps raised it by 1.18 x the energy scale between two 0.02 s stops, launched corner
+    nodes and the run stalled at t = 0.395 s; with the default guard it finished (959
+    steps, 13 refused) and E rose by at most 0.0032 of the scale between stops. Checked:
+    the run finishes, and E never rises between stops by more than the guard's per-step
+    allowance (1e-2 of the scale)."""
+    mesh = _core.make_rectangle(1.0, 1.0, 25, 25)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.125 + 0.023)
+    scene = DrapeScene("sphere", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.sphere(0.125)])
+    opts = EngineOptions(error_norm="blended")
+    assert opts.energy_growth_limit == 1e-2
+    r = Run(scene, opts)
+    m = np.asarray(r.model.masses_kg)
+
+    def energy_and_scale():
+        x = np.asarray(r.drape.x)
+        v = np.asarray(r.drape.v).reshape(-1, 3)
+        e = r.model.energies(x, r.drape.obstacles())
+        kinetic = 0.5 * float(np.sum(m * np.sum(v ** 2, axis=1)))
+        elastic = e.membrane_J + e.bending_J + abs(e.contact_J) + abs(e.self_contact_J)
+        total = kinetic + e.membrane_J + e.bending_J + e.gravity_J + e.contact_J + e.self_contact_J
+        return total, kinetic + elastic
+
+    e0, s0 = energy_and_scale()
+    worst, t = 0.0, 0.0
+    while t < 0.5 - 1e-12:
+        t = min(t + 0.02, 0.5)
+        r.advance_to(t)  # raises SimulationError on a stall
+        e1, s1 = energy_and_scale()
+        worst = max(worst, (e1 - e0) / s0)
+        e0, s0 = e1, s1
+    metrics = r.metrics()
+    print(f"\n[energy guard] {metrics['steps']} steps, {metrics['energy_refusals']} refused by "
+          f"the guard, largest energy rise between stops {worst:.4f} of the scale")
+    assert worst <= 1e-2
+    assert metrics["self_intersections"] == 0 and metrics["max_penetration_m"] == 0.0

@@ -12,10 +12,13 @@ Measured fold counts at rest (x5 / x0.2), start 2 cm above the sphere unless sta
   2.1 cm above: 5 / 4 (0.131 / 0.094); 2.2 cm: 5 / 4 (0.125 / 0.117);
 - 2026-12-14 (settling with the per-node error norm, docs/engine.md "At rest"): 7 / 7
   (0.114 / 0.100), at rest after 4.04 / 4.58 s simulated and 26 / 32 s wall (before:
-  12.0 / 7.2 s, 179 / 120 s).
+  12.0 / 7.2 s, 179 / 120 s);
+- 2026-12-18 (the energy guard, docs/engine.md): 5 / 6 (0.118 / 0.100), at rest after
+  3.76 / 4.28 s simulated and 26 / 27 s wall.
 So at this resolution and without self-collision the fold counts of the two cases are within
-one of each other and the stiffer cloth made as many or more folds in four of five runs: the seed's
-fold claim is NOT reproduced here (an expected failure below, kept visible). The projected
+one of each other and the stiffer cloth made as many or more folds in four of six runs: the
+seed's fold claim is NOT reliably reproduced here (an expected failure below, kept visible;
+it passed once). The projected
 area (the drape coefficient's reading of stiffness: the stiffer cloth stands out further,
 Cusick 1968) is larger for the stiffer cloth in all four runs, and is asserted.
 
@@ -77,7 +80,8 @@ def test_stiffer_cloth_stands_out_further_at_rest(example2_at_rest):
 @pytest.mark.nightly
 @pytest.mark.xfail(strict=False, reason="the seed's fold claim is not reproduced at 40 x 40 "
                    "without self-collision: measured 7/6, 5/4, 5/4 folds (x5/x0.2) on "
-                   "2026-12-13 late, 7/7 on 2026-12-14 (module docstring)")
+                   "2026-12-13 late, 7/7 on 2026-12-14, 5/6 on 2026-12-18 (module "
+                   "docstring)")
 def test_stiffer_cloth_makes_fewer_folds_at_rest(example2_at_rest):
     stiff, soft = example2_at_rest
     assert stiff["folds"] < soft["folds"]

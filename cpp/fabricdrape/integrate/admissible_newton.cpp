@@ -11,9 +11,24 @@ namespace {
 struct Content {
   SUNNonlinearSolver inner = nullptr;
   AdmissibleFn admissible;
+  LastAcceptedFn last_accepted;
   N_Vector y_trial = nullptr;  // y_pred + ycor, the iterate being checked
+  N_Vector ycor_ok = nullptr;  // the last correction at which the system could be evaluated
   long refusals = 0;
+  long restarts = 0;
+  long backtracks = 0;
+  // CVODE's callbacks and memory for the solve in progress: the inner solver calls ours
+  // with this Content as its `mem`, and ours forward to CVODE's with cvode_mem.
+  SUNNonlinSolSysFn sys = nullptr;
+  SUNNonlinSolLSetupFn lsetup = nullptr;
+  SUNNonlinSolLSolveFn lsolve = nullptr;
+  void* cvode_mem = nullptr;
+  N_Vector y0 = nullptr;       // the predictor of the solve in progress
+  bool have_ok = false;        // ycor_ok holds an evaluable correction of this attempt
 };
+
+/// Halvings of a Newton update that left the admissible set, before the failure is passed on.
+constexpr int kMaxBacktracks = 3;
 
 Content* content(SUNNonlinearSolver s) { return static_cast<Content*>(s->content); }
 SUNNonlinearSolver inner(SUNNonlinearSolver s) { return content(s)->inner; }
@@ -22,9 +37,55 @@ SUNNonlinearSolver_Type get_type(SUNNonlinearSolver) { return SUNNONLINEARSOLVER
 int initialize(SUNNonlinearSolver s) { return SUNNonlinSolInitialize(inner(s)); }
 int setup(SUNNonlinearSolver s, N_Vector y, void* mem) { return SUNNonlinSolSetup(inner(s), y, mem); }
 
+// The residual at ycor, with two recoveries when the state y0 + ycor cannot be evaluated
+// (the problem's f reports a recoverable failure: a node in an obstacle, a cloth pair at a
+// gap <= 0):
+// - at the start of an attempt (ycor = 0: the BDF predictor itself left the admissible set,
+//   an extrapolation through a barrier) the iteration starts from the last accepted state
+//   instead, ycor = y_accepted - y0, which is admissible;
+// - later (a Newton update overshot into the barrier) the update is halved, up to
+//   kMaxBacktracks times, as barrier methods' line searches do (Li et al. 2020, IPC, sec. 3).
+// Both are off when the solver was made without a last_accepted callback.
+// Either changes only where the iteration starts or how far it steps, not the equations it
+// solves, and the converged iterate is still checked by solve() below. The failure is
+// passed on when neither recovers (CVODE then renews the Jacobian or shrinks the step).
+int sys_wrap(N_Vector ycor, N_Vector res, void* mem) {
+  Content& c = *static_cast<Content*>(mem);
+  int flag = c.sys(ycor, res, c.cvode_mem);
+  if (flag > 0 && N_VMaxNorm(ycor) == 0.0 && c.last_accepted) {
+    c.last_accepted(c.y_trial);
+    N_VLinearSum(1.0, c.y_trial, -1.0, c.y0, ycor);
+    ++c.restarts;
+    flag = c.sys(ycor, res, c.cvode_mem);
+  } else if (flag > 0 && c.have_ok && c.last_accepted) {
+    for (int k = 0; k < kMaxBacktracks && flag > 0; ++k) {
+      N_VLinearSum(0.5, ycor, 0.5, c.ycor_ok, ycor);
+      ++c.backtracks;
+      flag = c.sys(ycor, res, c.cvode_mem);
+    }
+  }
+  if (flag == 0) {
+    N_VScale(1.0, ycor, c.ycor_ok);
+    c.have_ok = true;
+  }
+  return flag;
+}
+int lsetup_wrap(booleantype jbad, booleantype* jcur, void* mem) {
+  Content& c = *static_cast<Content*>(mem);
+  return c.lsetup(jbad, jcur, c.cvode_mem);
+}
+int lsolve_wrap(N_Vector b, void* mem) {
+  Content& c = *static_cast<Content*>(mem);
+  return c.lsolve(b, c.cvode_mem);
+}
+
 int solve(SUNNonlinearSolver s, N_Vector y0, N_Vector ycor, N_Vector w, realtype tol,
           booleantype call_lsetup, void* mem) {
-  const int flag = SUNNonlinSolSolve(inner(s), y0, ycor, w, tol, call_lsetup, mem);
+  Content& cc = *content(s);
+  cc.cvode_mem = mem;
+  cc.y0 = y0;
+  cc.have_ok = false;
+  const int flag = SUNNonlinSolSolve(inner(s), y0, ycor, w, tol, call_lsetup, &cc);
   if (flag != SUN_NLS_SUCCESS) return flag;
   Content& c = *content(s);
   N_VLinearSum(1.0, y0, 1.0, ycor, c.y_trial);  // the state CVODE would accept
@@ -44,6 +105,7 @@ int free_solver(SUNNonlinearSolver s) {
   if (Content* c = content(s)) {
     SUNNonlinSolFree(c->inner);
     if (c->y_trial) N_VDestroy(c->y_trial);
+    if (c->ycor_ok) N_VDestroy(c->ycor_ok);
     delete c;
   }
   s->content = nullptr;
@@ -51,12 +113,17 @@ int free_solver(SUNNonlinearSolver s) {
   return 0;
 }
 
-int set_sys_fn(SUNNonlinearSolver s, SUNNonlinSolSysFn f) { return SUNNonlinSolSetSysFn(inner(s), f); }
+int set_sys_fn(SUNNonlinearSolver s, SUNNonlinSolSysFn f) {
+  content(s)->sys = f;
+  return SUNNonlinSolSetSysFn(inner(s), f ? sys_wrap : nullptr);
+}
 int set_lsetup_fn(SUNNonlinearSolver s, SUNNonlinSolLSetupFn f) {
-  return SUNNonlinSolSetLSetupFn(inner(s), f);
+  content(s)->lsetup = f;
+  return SUNNonlinSolSetLSetupFn(inner(s), f ? lsetup_wrap : nullptr);
 }
 int set_lsolve_fn(SUNNonlinearSolver s, SUNNonlinSolLSolveFn f) {
-  return SUNNonlinSolSetLSolveFn(inner(s), f);
+  content(s)->lsolve = f;
+  return SUNNonlinSolSetLSolveFn(inner(s), f ? lsolve_wrap : nullptr);
 }
 int set_ctest_fn(SUNNonlinearSolver s, SUNNonlinSolConvTestFn f, void* data) {
   return SUNNonlinSolSetConvTestFn(inner(s), f, data);
@@ -70,18 +137,27 @@ int get_num_conv_fails(SUNNonlinearSolver s, long* n) {
 
 }  // namespace
 
-SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible) {
+SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible,
+                                          LastAcceptedFn last_accepted) {
   SUNNonlinearSolver in = SUNNonlinSol_Newton(y, ctx);
   if (in == nullptr) return nullptr;
   SUNNonlinearSolver s = SUNNonlinSolNewEmpty(ctx);
   N_Vector trial = N_VClone(y);
-  if (s == nullptr || trial == nullptr) {
+  N_Vector ok = N_VClone(y);
+  if (s == nullptr || trial == nullptr || ok == nullptr) {
     SUNNonlinSolFree(in);
     if (s) SUNNonlinSolFreeEmpty(s);
     if (trial) N_VDestroy(trial);
+    if (ok) N_VDestroy(ok);
     return nullptr;
   }
-  s->content = new Content{in, std::move(admissible), trial, 0};
+  auto* c = new Content;
+  c->inner = in;
+  c->admissible = std::move(admissible);
+  c->last_accepted = std::move(last_accepted);
+  c->y_trial = trial;
+  c->ycor_ok = ok;
+  s->content = c;
   s->ops->gettype = get_type;
   s->ops->initialize = initialize;
   s->ops->setup = setup;
@@ -101,6 +177,11 @@ SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, Admissible
 long admissible_newton_refusals(SUNNonlinearSolver nls) {
   if (nls == nullptr || nls->ops->solve != solve || nls->content == nullptr) return 0;
   return content(nls)->refusals;
+}
+
+AdmissibleNewtonRecoveries admissible_newton_recoveries(SUNNonlinearSolver nls) {
+  if (nls == nullptr || nls->ops->solve != solve || nls->content == nullptr) return {};
+  return {content(nls)->restarts, content(nls)->backtracks};
 }
 
 }  // namespace fabricdrape::detail

@@ -10,6 +10,10 @@
 // convergence failure (SUN_NLS_CONV_RECVR) when it is not admissible, so CVODE retries the
 // step with a smaller step size (CVODE 6.4 User Guide, sec. 2.1, "convergence failure").
 //
+// The same layer also recovers from iterates at which the system cannot be evaluated (a BDF
+// predictor or a Newton update through a barrier) instead of failing the step at once: see
+// sys_wrap in admissible_newton.cpp.
+//
 // Everything here is SUNDIALS-typed and lives only in libfabricdrape_cvode (see
 // cvode_integrator.hpp for why).
 #pragma once
@@ -24,10 +28,22 @@ namespace fabricdrape::detail {
 /// Callback: true if the state y (CVODE's vector, 2n) is admissible.
 using AdmissibleFn = std::function<bool(N_Vector y)>;
 
-/// Creates the solver for vectors like `y` (the solver owns a clone). The returned object
+/// Callback: writes the last accepted state (2n) into y. Empty: no recovery (neither the
+/// restart from it nor the halving of updates, see sys_wrap in admissible_newton.cpp).
+using LastAcceptedFn = std::function<void(N_Vector y)>;
+
+/// Creates the solver for vectors like `y` (the solver owns clones). The returned object
 /// is freed with SUNNonlinSolFree (which also frees the inner Newton solver). Returns
 /// nullptr if SUNDIALS cannot allocate it.
-SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible);
+SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible,
+                                          LastAcceptedFn last_accepted = {});
+
+/// How often a solver made above recovered from an iterate it could not evaluate.
+struct AdmissibleNewtonRecoveries {
+  long restarts = 0;    ///< inadmissible predictors replaced by the last accepted state
+  long backtracks = 0;  ///< halvings of a Newton update
+};
+AdmissibleNewtonRecoveries admissible_newton_recoveries(SUNNonlinearSolver nls);
 
 /// Converged iterates refused as inadmissible so far by a solver made above (0 for any
 /// other solver).

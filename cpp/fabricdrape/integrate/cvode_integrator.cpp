@@ -117,6 +117,7 @@ struct CvodeIntegrator::Impl {
   SUNMatrix placeholder = nullptr;
   SUNLinearSolver ls = nullptr;
   SUNNonlinearSolver nls = nullptr;
+  detail::AdmissibleNewtonRecoveries recoveries_at_reinit;  // the solver's counts then
   double t_trial = 0.0;  // time of the last rhs evaluation: the time of the step in progress
 
   // Linear algebra state: Jacobians of the last evaluation and the factorisation of
@@ -194,9 +195,17 @@ struct CvodeIntegrator::Impl {
         Eigen::Map<const Eigen::VectorXd> x(yp, n), v(yp + n, n);
         s->have_jacobians = false;
         const auto t0 = Clock::now();
-        const ForceStatus status = s->problem.force_jacobians(t, x, v, s->K, s->C);
-        s->own.jacobians_time_s += seconds_since(t0);
+        ForceStatus status = s->problem.force_jacobians(t, x, v, s->K, s->C);
         ++s->own.jacobian_evals;
+        // The predictor y is inadmissible (an extrapolation through a barrier): the Newton
+        // iteration then starts from the last accepted state (admissible_newton.cpp), and
+        // the Newton matrix, an approximation anyway, is taken there.
+        if (status == ForceStatus::inadmissible && s->options.recover_inadmissible_iterates) {
+          status = s->problem.force_jacobians(t, s->x, s->v, s->K, s->C);
+          ++s->own.jacobian_evals;
+          ++s->own.jacobians_at_accepted_state;
+        }
+        s->own.jacobians_time_s += seconds_since(t0);
         if (status != ForceStatus::ok) return 1;
         if (s->K.rows() != n || s->K.cols() != n ||
             !(s->C.nonZeros() == 0 || (s->C.rows() == n && s->C.cols() == n)))
@@ -435,8 +444,16 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   s.ls->ops->free = &Impl::ls_free;
   s.check(CVodeSetLinearSolver(s.cvode, s.ls, s.placeholder), "CVodeSetLinearSolver");
   s.check(CVodeSetLinSysFn(s.cvode, &Impl::linsys), "CVodeSetLinSysFn");
-  s.nls = detail::make_admissible_newton(s.y, s.ctx,
-                                         [&s](N_Vector yv) { return s.admissible_iterate(yv); });
+  detail::LastAcceptedFn last_accepted;
+  if (options.recover_inadmissible_iterates)
+    last_accepted = [&s](N_Vector yv) {
+      double* yp = N_VGetArrayPointer(yv);
+      Eigen::Map<Eigen::VectorXd>(yp, s.n) = s.x;
+      Eigen::Map<Eigen::VectorXd>(yp + s.n, s.n) = s.v;
+    };
+  s.nls = detail::make_admissible_newton(
+      s.y, s.ctx, [&s](N_Vector yv) { return s.admissible_iterate(yv); },
+      std::move(last_accepted));
   if (!s.nls) throw SimulationError("SUNDIALS allocation failed (nonlinear solver)");
   s.check(CVodeSetNonlinearSolver(s.cvode, s.nls), "CVodeSetNonlinearSolver");
 
@@ -533,6 +550,7 @@ void CvodeIntegrator::reinit(double t_s, const Eigen::Ref<const Eigen::VectorXd>
   s.v = v_m_s;
   s.have_jacobians = false;
   s.own = IntegratorStats();
+  s.recoveries_at_reinit = detail::admissible_newton_recoveries(s.nls);
 }
 
 double CvodeIntegrator::t() const { return impl_->t; }
@@ -570,6 +588,9 @@ IntegratorStats CvodeIntegrator::stats() const {
   double h = 0.0;
   if (st.steps > 0 && CVodeGetLastStep(s.cvode, &h) == CV_SUCCESS) st.last_step_s = h;
   st.current_time_s = s.t;
+  const detail::AdmissibleNewtonRecoveries rec = detail::admissible_newton_recoveries(s.nls);
+  st.newton_restarts = rec.restarts - s.recoveries_at_reinit.restarts;
+  st.newton_backtracks = rec.backtracks - s.recoveries_at_reinit.backtracks;
   // rhs_evals: our count includes CVODE's internal calls (initial step estimate) exactly
   // as CVodeGetNumRhsEvals does, so keep ours.
   return st;

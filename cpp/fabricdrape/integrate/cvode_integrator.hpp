@@ -33,9 +33,11 @@ namespace fabricdrape {
 ///   off a cloth pair at a 0.9 um gap (the barrier can give about 4 m/s per unit of pair
 ///   weight) and drove another pair to a gap of 1e-17 m, where the run stalled; with the
 ///   blended norm that run passed.
-///   No norm prevents such stalls, though: py/sphere.py's Example 1 stalls with blended and
-///   passes with rms. Without self-collision Example 1 took 1,712-1,877 steps with blended
-///   against 2,400-3,330 with rms (three start heights each). docs/engine.md.
+///   No norm prevents such stalls by itself (py/sphere.py's Example 1 stalled with blended
+///   and passed with rms): the steps that launched those nodes added energy, which the
+///   drape's energy guard now refuses (ClothProblem). Without self-collision Example 1 took
+///   1,712-1,877 steps with blended against 2,400-3,330 with rms (three start heights
+///   each). docs/engine.md.
 enum class ErrorNorm { rms, per_node, blended };
 /// The per-node allowance of ErrorNorm::blended, in tolerances.
 inline constexpr double kBlendedNormNodeFactor = 10.0;
@@ -67,6 +69,13 @@ struct CvodeOptions {
   /// CVODE's BDF stability limit detection (CVodeSetStabLimDet): lowers the order when
   /// an oscillatory mode sits near the edge of BDF3-5's stability region.
   bool stability_limit_detection = false;
+  /// When the problem cannot be evaluated at a Newton iterate (ForceStatus::inadmissible),
+  /// recover inside the step instead of failing it: an inadmissible BDF predictor is
+  /// replaced by the last accepted state as the Newton start (and the Jacobian evaluated
+  /// there), and an inadmissible Newton update is halved up to 3 times
+  /// (admissible_newton.hpp). Off: every such iterate fails the Newton iteration (CVODE then
+  /// renews the Jacobian or cuts the step by convergence_failure_step_factor).
+  bool recover_inadmissible_iterates = true;
   int max_nonlinear_iterations = 3;  ///< Newton iterations per step before it fails (CVODE: 3)
   double nonlinear_convergence_coefficient = 0.1;  ///< CVODE's Newton tolerance factor (0.1)
   /// Factor on the step size after a Newton convergence failure, in (0, 1) (CVODE's eta_cf,

@@ -21,6 +21,13 @@ struct IntegratorStats {
   /// Converged Newton iterates refused because the problem found them inadmissible (CVODE
   /// only; counted among nonlinear_convergence_failures, the step is retried smaller).
   long inadmissible_iterates = 0;
+  /// CVODE only (CvodeOptions::recover_inadmissible_iterates): Newton iterations started
+  /// from the last accepted state because the BDF predictor was inadmissible, halvings of
+  /// Newton updates that were, and Jacobians evaluated at the last accepted state because
+  /// the predictor was.
+  long newton_restarts = 0;
+  long newton_backtracks = 0;
+  long jacobians_at_accepted_state = 0;
   double last_step_s = 0.0;                 ///< size of the last accepted step, s
   double current_time_s = 0.0;              ///< time of the last accepted state, s
   double forces_time_s = 0.0;               ///< wall time in forces(), s

@@ -68,7 +68,10 @@ void add_symmetric_part(const Triplets& S_triplets, Eigen::SparseMatrix<double>&
 bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                               const Eigen::Ref<const Eigen::VectorXd>& v) {
   try {
-    if (!load(work_, t, x, v)) {
+    // The self-contact pairs are left to the continuous collision detection below: from an
+    // admissible accepted state, a path it clears ends with every cloth pair's gap > 0
+    // (ccd.hpp), so a separate narrow phase at x would only repeat it.
+    if (!load(work_, t, x, v, false)) {
       refuse(kOutside);
       return false;
     }

@@ -54,9 +54,10 @@ class ClothProblem : public SecondOrderProblem {
                               const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                               Eigen::SparseMatrix<double>& K_N_m,
                               Eigen::SparseMatrix<double>& C_N_s_m) override;
-  /// Loads the state into the work State and asks the cloth subsystem (every gap > 0), then
-  /// checks the straight path from the last accepted state by continuous collision
-  /// detection (ClothModel::path_admissible): a converged step that tunnels is refused.
+  /// Loads the state into the work State and asks the cloth subsystem (every obstacle and
+  /// body-vertex gap > 0), then checks the straight path from the last accepted state by
+  /// continuous collision detection (ClothModel::path_admissible): a converged step that
+  /// tunnels, or ends with a cloth pair at a gap <= 0, is refused. Then the energy guard.
   bool admissible(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
                   const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
   /// K and C are returned symmetrised (see force_jacobians).

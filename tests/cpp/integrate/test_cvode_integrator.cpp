@@ -481,5 +481,37 @@ TEST(CvodeIntegrator, LibraryNeitherImportsNorExportsSundialsSymbols) {
   EXPECT_EQ(sundials_version().rfind("6.4", 0), 0u);
 }
 
+// recover_inadmissible_iterates: an inadmissible predictor or Newton update is recovered
+// inside the step (restart from the last accepted state, halved updates) rather than failing
+// it. It changes how the iteration gets to the solution, not the solution: the bouncing
+// ball's energy (elastic penalty contact, conservative) is kept within 1e-3 both ways, and
+// the recovery is exercised. It does not always save work: here both took 281 steps, with
+// 16 Newton failures on and 9 off (restarts that then failed to converge). On Example 1
+// with self-collision (50 x 50, 2 s) it took 2,125 steps and 87.8 s against 2,259 and
+// 97.9 s off, with 509 against 793 Newton failures (docs/engine.md).
+TEST(CvodeIntegrator, InadmissibleIteratesAreRecoveredWithinTheStep) {
+  auto run = [](bool recover) {
+    BouncingBall p;
+    CvodeOptions o;
+    o.rtol = 1e-7;
+    o.atol_position_m = 1e-9;
+    o.atol_velocity_m_s = 1e-7;
+    o.recover_inadmissible_iterates = recover;
+    CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), o);
+    const double e0 = p.energy(1.0, 0.0);
+    cv.advance_to(2.0);
+    EXPECT_EQ(p.accepted_inadmissible, 0);
+    EXPECT_NEAR(p.energy(cv.x()[0], cv.v()[0]), e0, 1e-3 * e0) << "recover " << recover;
+    const IntegratorStats s = cv.stats();
+    std::printf("[ recover %d ] steps %ld, Newton failures %ld, restarts %ld, backtracks %ld\n",
+                recover, s.steps, s.nonlinear_convergence_failures, s.newton_restarts,
+                s.newton_backtracks);
+    return s;
+  };
+  const IntegratorStats on = run(true), off = run(false);
+  EXPECT_GT(on.newton_restarts + on.newton_backtracks, 0);
+  EXPECT_EQ(off.newton_restarts + off.newton_backtracks, 0);
+}
+
 }  // namespace
 }  // namespace fabricdrape
