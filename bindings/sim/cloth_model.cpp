@@ -104,8 +104,9 @@ void define_cloth_model(py::module_& m) {
            "body_vertex_pairs=False the node contacts' only")
       .def("body_vertex_reactions_N", &ClothModel::body_vertex_reactions_N, py::arg("x_m"),
            py::arg("v_m_s"), py::arg("obstacles"),
-           "per obstacle: force of the cloth on each mesh-body vertex through the body-vertex "
-           "pairs (P x 3, N; 0 x 3 for other obstacles)")
+           "per obstacle: force of the cloth on each contact point (mesh-body vertices, "
+           "samples of a cylinder's rims or a box's edges) through the body-vertex pairs "
+           "(P x 3, N; 0 x 3 for smooth shapes)")
       .def_property_readonly("self_collision", [](const ClothModel& c) {
         return c.self_contact() != nullptr;
       })

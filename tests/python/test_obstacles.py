@@ -110,3 +110,54 @@ def test_body_vertex_contact_option_reaches_the_model(tmp_path):
         energies[on] = r.model.energies(x.reshape(-1), posed).contact_J
     assert energies[False] == 0.0
     assert energies[True] > 0.0
+
+
+def _rim_crossings(V, F, radius_m, y_m, segments=2000):
+    """Number of (rim segment, cloth triangle) pairs that intersect (Moller & Trumbore 1997),
+    for the rim circle of the given radius at height y_m split into `segments` chords."""
+    a = 2 * np.pi * np.arange(segments + 1) / segments
+    P = np.stack([radius_m * np.cos(a), np.full_like(a, y_m), radius_m * np.sin(a)], axis=1)
+    A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    e1, e2 = B - A, C - A
+    count = 0
+    for s in range(segments):
+        d = P[s + 1] - P[s]
+        h = np.cross(d, e2)
+        det = np.einsum("ij,ij->i", e1, h)
+        ok = np.abs(det) > 1e-14
+        inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+        sv = P[s] - A
+        u = inv * np.einsum("ij,ij->i", sv, h)
+        q = np.cross(sv, e1)
+        v = inv * (q @ d)
+        t = inv * np.einsum("ij,ij->i", e2, q)
+        count += int(np.sum(ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (t >= 0) & (t <= 1)))
+    return count
+
+
+@pytest.mark.parametrize("rim_samples", [True, False])
+def test_a_table_rim_does_not_cut_through_a_coarse_cloth(rim_samples):
+    """A 0.9 m cloth of 25 x 25 nodes (3.75 cm spacing) dropped on a round table top
+    (r = 0.3 m, a sharp rim). The node barrier alone lets the rim cut through the cloth's
+    triangles between nodes; the rim samples of contact_points.hpp (body-vertex pairs) keep
+    it out. Reference: exact intersection of the two rim circles (2,000 chords each) with
+    the cloth triangles after 0.6 s. Measured 2026-12-18: 0 crossings with the samples, 24
+    without (the control, run with body_vertex_contact=False, shows the check can fail; on
+    13 x 13 nodes: 2 against 8, short pokes where a cloth crease lies across the rim,
+    which only rim-edge against cloth-edge pairs would exclude)."""
+    r, hh, top = 0.3, 0.01, 0.5
+    mesh = _core.make_rectangle(0.9, 0.9, 25, 25)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, top + hh + 0.01)
+    scene = DrapeScene("table", fabrics.get("cotton"), mesh, x0,
+                       [obstacles.cylinder(r, hh, (0.0, top, 0.0))])
+    drape_run = Run(scene, EngineOptions(body_vertex_contact=rim_samples))
+    for k in range(1, 31):
+        drape_run.advance_to(0.02 * k)
+    V = np.asarray(drape_run.drape.x).reshape(-1, 3)
+    F = np.asarray(mesh.triangles)
+    crossings = _rim_crossings(V, F, r, top + hh) + _rim_crossings(V, F, r, top - hh)
+    assert drape_run.metrics()["max_penetration_m"] == 0.0
+    if rim_samples:
+        assert crossings == 0
+    else:
+        assert crossings > 0

@@ -8,6 +8,7 @@
 #include <variant>
 
 #include "fabricdrape/collision/ccd.hpp"
+#include "fabricdrape/contact/contact_points.hpp"
 #include "fabricdrape/collision/obstacle_ccd.hpp"
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/common/small_matrix.hpp"
@@ -33,9 +34,9 @@ std::pair<double, int> min_rest_altitude_m(const ClothMesh& mesh) {
   return {best, at};
 }
 
-// The vertices of a mesh body at `pose`, world frame (#V x 3, m): p_W = R_WS p_S + p_WS.
-BodyVertexContact::Points world_vertices(const MeshShape& mesh, const Pose& pose) {
-  return (mesh.tree().V() * pose.R_WS.transpose()).rowwise() + pose.p_WS.transpose();
+// Points given in a shape's frame (P x 3, m), in the world at `pose`: p_W = R_WS p_S + p_WS.
+BodyVertexContact::Points to_world(const BodyVertexContact::Points& p_S, const Pose& pose) {
+  return (p_S * pose.R_WS.transpose()).rowwise() + pose.p_WS.transpose();
 }
 
 // Barrier stiffness kappa, 1/s^2: the larger of the rest-gap value (a node resting at
@@ -89,6 +90,9 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
     friction_ = friction_parameters_for(fabrics_.front());
     friction_.eps_v_m_s = options_.friction_eps_v_m_s;
   }
+  // Sharp edges of analytic obstacles are sampled at a quarter of the smallest rest altitude
+  // (contact_points.hpp).
+  contact_point_spacing_m_ = 0.25 * min_rest_altitude_m(mesh_).first;
   membrane_ = std::make_unique<MembraneEnergy>(mesh_, CG);
   bending_ = std::make_unique<BendingEnergy>(mesh_, CB);
   gravity_ = std::make_unique<GravityEnergy>(masses_, options_.gravity_m_s2);
@@ -162,8 +166,8 @@ bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
   for (const BodyVertexBarrier& bv : body_vertex_barriers(at_end)) {
     const size_t o = static_cast<size_t>(bv.obstacle);
     const PosedObstacle& s0 = o < at_start.size() ? at_start[o] : at_end[o];
-    const BodyVertexContact::Points start =
-        world_vertices(std::get<MeshShape>(at_end[o].shape().geometry()), s0.pose());
+    const BodyVertexContact::Points start = to_world(
+        contact_points_S(at_end[o].shape().geometry(), contact_point_spacing_m_), s0.pose());
     try {
       if (bv.barrier.max_safe_fraction(x0, x1, &start) < 1.0) return false;
     } catch (const SimulationError&) {
@@ -285,9 +289,10 @@ std::vector<ClothModel::BodyVertexBarrier> ClothModel::body_vertex_barriers(
   p.kappa_1_s2 = barrier_kappa_1_s2(p.dhat_m, contact_.rest_gap_fraction, contact_.gravity_m_s2,
                                     1.0, options_.contact_impact_speed_m_s);
   for (size_t o = 0; o < obstacles.size(); ++o) {
-    const auto* mesh = std::get_if<MeshShape>(&obstacles[o].shape().geometry());
-    if (!mesh) continue;
-    BodyVertexContact::Points pts = world_vertices(*mesh, obstacles[o].pose());
+    const BodyVertexContact::Points p_S =
+        contact_points_S(obstacles[o].shape().geometry(), contact_point_spacing_m_);
+    if (p_S.rows() == 0) continue;  // a smooth analytic shape
+    BodyVertexContact::Points pts = to_world(p_S, obstacles[o].pose());
     BodyVertexContact::Points vel(pts.rows(), 3);
     for (Eigen::Index j = 0; j < pts.rows(); ++j)
       vel.row(j) = obstacles[o].velocity_at(pts.row(j).transpose()).transpose();

@@ -95,8 +95,9 @@ struct ClothModelOptions {
   /// friction), 0 = none (the default, see self_contact_damping_1_s); unset (nullopt): the
   /// first panel's fabric friction coefficient, the only friction a fabric record carries.
   std::optional<double> self_friction_mu = 0.0;
-  /// Vertices of triangle-mesh obstacles (mannequins, loaded bodies) against the cloth's
-  /// triangles (contact/body_vertex_contact.hpp), in the forces, Jacobians, energies,
+  /// Vertices of triangle-mesh obstacles (mannequins, loaded bodies), and samples of the
+  /// sharp edges of Cylinder and Box obstacles (table rims; contact/contact_points.hpp),
+  /// against the cloth's triangles (contact/body_vertex_contact.hpp), in the forces, Jacobians, energies,
   /// reactions and admissible(), with the obstacle barrier's offset, half its dhat and the
   /// impact-speed kappa for that support (a backstop, see body_vertex_barriers), and the
   /// node contacts' normal damping (contact_damping_1_s) and friction (friction) on its
@@ -159,8 +160,9 @@ class ClothModel {
 
   /// The barrier against `obstacles` (posed at the evaluation time).
   ContactBarrier barrier(std::vector<PosedObstacle> obstacles) const;
-  /// The body-vertex barrier of one triangle-mesh obstacle: `obstacle` indexes the list
-  /// it was built from.
+  /// The body-vertex barrier of one obstacle with contact points (contact_points.hpp: a
+  /// triangle mesh's vertices, samples of a Cylinder's rims or a Box's edges): `obstacle`
+  /// indexes the list it was built from.
   struct BodyVertexBarrier {
     int obstacle;
     BodyVertexContact barrier;
@@ -168,8 +170,8 @@ class ClothModel {
     /// vertex), P x 3, m/s: for the pairs' damping and friction (BodyVertexDamping).
     BodyVertexContact::Points point_velocity_W_m_s;
   };
-  /// One body-vertex barrier per triangle-mesh obstacle in `obstacles` (its vertices posed
-  /// in the world), none when options().body_vertex_contact is false.
+  /// One body-vertex barrier per obstacle in `obstacles` that has contact points (posed in
+  /// the world; contact_points.hpp), none when options().body_vertex_contact is false.
   std::vector<BodyVertexBarrier> body_vertex_barriers(const std::vector<PosedObstacle>& obstacles) const;
   /// The normal damping and friction of one body-vertex barrier's pairs, with the node
   /// contacts' coefficients (options().contact_damping_1_s, friction_parameters()).
@@ -241,9 +243,10 @@ class ClothModel {
                       const std::vector<PosedObstacle>& obstacles, Eigen::VectorXd& out,
                       bool body_vertex_pairs = true) const;
 
-  /// Per obstacle, the force the cloth exerts on each vertex of a mesh body through the
+  /// Per obstacle, the force the cloth exerts on each of its contact points (a mesh body's
+  /// vertices, in order; a Cylinder's or Box's edge samples, contact_points.hpp) through the
   /// body-vertex pairs (barrier + normal damping + friction; P x 3, N, the reaction of the
-  /// pairs' force on the nodes), and a 0 x 3 matrix for other obstacles or without
+  /// pairs' force on the nodes), and a 0 x 3 matrix for smooth shapes or without
   /// body-vertex contact. Requires admissible(x).
   std::vector<BodyVertexContact::Points> body_vertex_reactions_N(
       const Eigen::Ref<const Eigen::VectorXd>& x_m, const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
@@ -270,6 +273,7 @@ class ClothModel {
   ClothModelOptions options_;
   Eigen::VectorXd masses_;
   Eigen::VectorXd masses3_;  // per dof
+  double contact_point_spacing_m_ = 0.0;  // sampling of obstacles' sharp edges, m
   ContactParameters contact_;
   FrictionParameters friction_;
   std::unique_ptr<MembraneEnergy> membrane_;
