@@ -74,8 +74,12 @@ struct CvodeOptions {
   /// replaced by the last accepted state as the Newton start (and the Jacobian evaluated
   /// there), and an inadmissible Newton update is halved up to 3 times
   /// (admissible_newton.hpp). Off: every such iterate fails the Newton iteration (CVODE then
-  /// renews the Jacobian or cuts the step by convergence_failure_step_factor).
-  bool recover_inadmissible_iterates = true;
+  /// renews the Jacobian or cuts the step by convergence_failure_step_factor). Off by
+  /// default: on Example 1 with self-collision (50 x 50, 2 s) it saved 6-10 % of the steps
+  /// with the rms norm, but with the blended norm both runs tried stalled at 0.40-0.41 s
+  /// (CCD refusals and a converged state that added 0.0026 J in a 3e-12 s step, refused by
+  /// the energy guard) where both passed without it (docs/engine.md).
+  bool recover_inadmissible_iterates = false;
   int max_nonlinear_iterations = 3;  ///< Newton iterations per step before it fails (CVODE: 3)
   double nonlinear_convergence_coefficient = 0.1;  ///< CVODE's Newton tolerance factor (0.1)
   /// Factor on the step size after a Newton convergence failure, in (0, 1) (CVODE's eta_cf,
