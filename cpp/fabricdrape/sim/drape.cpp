@@ -2,7 +2,9 @@
 
 #include <cmath>
 
+#include "fabricdrape/collision/body_cloth_intersection.hpp"
 #include "fabricdrape/collision/self_intersection.hpp"
+#include "fabricdrape/contact/mesh_shape.hpp"
 #include "fabricdrape/common/error.hpp"
 
 namespace fabricdrape {
@@ -28,6 +30,35 @@ void Drape::check_self_start(const SelfContactBarrier& self, const Eigen::Vector
     v.add("self-contact gap", format_number(self.min_gap_m(x0), 4) + " m",
           "non-adjacent parts of the cloth must start farther apart than the self-contact "
           "thickness " + format_number(self.thickness_m(), 3) + " m");
+  }
+  v.throw_if_any();
+}
+
+void Drape::check_body_start(const std::vector<PosedObstacle>& obstacles,
+                             const Eigen::VectorXd& x0) const {
+  // A mesh body already through a cloth triangle with every node outside it (a feature
+  // narrower than the triangle) is refused, saying where (body_cloth_intersection.hpp).
+  const ClothMesh& mesh = scene_.model().mesh();
+  const Eigen::MatrixX3d V = Eigen::Map<const Eigen::Matrix<double, -1, 3, Eigen::RowMajor>>(
+      x0.data(), x0.size() / 3, 3);
+  ViolationList v("drape start: the cloth intersects a body");
+  for (size_t k = 0; k < obstacles.size(); ++k) {
+    const auto* body = std::get_if<MeshShape>(&obstacles[k].shape().geometry());
+    if (!body) continue;
+    const Pose& X = obstacles[k].pose();
+    const Eigen::MatrixX3d body_W =
+        (body->tree().V() * X.R_WS.transpose()).rowwise() + X.p_WS.transpose();
+    const auto pairs = body_cloth_intersections(body_W, body->tree().F(), V, mesh.triangles());
+    if (pairs.empty()) continue;
+    const auto [b, f] = pairs.front();
+    const Eigen::Vector3d c = (V.row(mesh.triangles()(f, 0)) + V.row(mesh.triangles()(f, 1)) +
+                               V.row(mesh.triangles()(f, 2))).transpose() / 3.0;
+    v.add("cloth triangle " + std::to_string(f) + " (centroid (" + format_number(c.x(), 4) +
+              ", " + format_number(c.y(), 4) + ", " + format_number(c.z(), 4) + ") m)",
+          "crosses triangle " + std::to_string(b) + " of obstacle " + std::to_string(k) +
+              " (mesh; " + std::to_string(pairs.size()) + " intersecting triangle pairs)",
+          "the cloth must start clear of every body (a body through a cloth triangle stays "
+          "through it)");
   }
   v.throw_if_any();
 }
@@ -61,6 +92,7 @@ Drape::Drape(Scene& scene, DrapeOptions options) : scene_(scene), options_(std::
     if (count > 5) v.add("nodes", std::to_string(count) + " inside", "only the first 5 are listed");
     v.throw_if_any();
   }
+  check_body_start(obst, x0);
   if (const SelfContactBarrier* self = cloth.model().self_contact()) check_self_start(*self, x0);
   problem_ = std::make_unique<ClothProblem>(
       scene_, s0,

@@ -118,6 +118,9 @@ class Drape {
   // Throws InvalidInput when the start x0 (3 #V, m) crosses itself or is within the
   // self-contact thickness somewhere.
   void check_self_start(const SelfContactBarrier& self, const Eigen::VectorXd& x0) const;
+  // Throws InvalidInput when a mesh obstacle's triangles cross the cloth's at x0 (3 #V, m).
+  void check_body_start(const std::vector<PosedObstacle>& obstacles,
+                        const Eigen::VectorXd& x0) const;
 
   Scene& scene_;
   DrapeOptions options_;

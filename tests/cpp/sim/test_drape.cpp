@@ -259,3 +259,29 @@ TEST(Drape, ClothLandingOnAMeshVertexDoesNotBounce) {
   EXPECT_LT(with, 0.5e-3);
   EXPECT_GT(without, 5e-3);
 }
+
+// A start with the spike's apex 1 cm through the interior of a cloth triangle, every node
+// outside the spike and above the floor (the node check passes, and the apex is beyond the
+// body-vertex barrier's reach), is refused before any time is spent, naming the cloth
+// triangle and the obstacle.
+TEST(Drape, StartWithABodyThroughAClothTriangleIsRefused) {
+  ClothModelOptions o;
+  o.self_collision = false;
+  auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
+                                            std::vector<Fabric>{cotton_rayon()}, o);
+  Scene scene(model, flat(*model, kSpikeHeight_m - 0.01));
+  scene.add_fixed_obstacle(spike(kSpikeApex.x(), kSpikeApex.z(), 0.02, kSpikeHeight_m), at(0, 0, 0));
+  try {
+    Drape drape(scene);
+    FAIL() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("intersects a body"), std::string::npos) << w;
+    EXPECT_NE(w.find("cloth triangle"), std::string::npos) << w;
+    EXPECT_NE(w.find("obstacle 0 (mesh"), std::string::npos) << w;
+  }
+  // The same cloth 2 cm above the apex starts.
+  Scene clear(model, flat(*model, kSpikeHeight_m + 0.02));
+  clear.add_fixed_obstacle(spike(kSpikeApex.x(), kSpikeApex.z(), 0.02, kSpikeHeight_m), at(0, 0, 0));
+  EXPECT_NO_THROW(Drape{clear});
+}
