@@ -10,6 +10,7 @@ void define_integrator_stats(pybind11::module_& m);
 void define_mesh_io(pybind11::module_& m);
 void define_triangle_mesh_tree(pybind11::module_& m);
 void define_self_intersection(pybind11::module_& m);
+void define_body_cloth_intersection(pybind11::module_& m);
 void define_obstacle_shape(pybind11::module_& m);
 void define_cloth_model(pybind11::module_& m);
 void define_drape(pybind11::module_& m);

@@ -13,6 +13,7 @@ PYBIND11_MODULE(_core, m) {
   define_mesh_io(m);
   define_triangle_mesh_tree(m);
   define_self_intersection(m);
+  define_body_cloth_intersection(m);
   define_obstacle_shape(m);
   define_cloth_model(m);
   define_drape(m);

@@ -61,6 +61,8 @@ void define_drape(py::module_& m) {
       .def_readwrite("integrator", &DrapeOptions::integrator)
       .def_readwrite("cvode", &DrapeOptions::cvode)
       .def_readwrite("implicit_euler", &DrapeOptions::implicit_euler)
+      .def_readwrite("check_body_start", &DrapeOptions::check_body_start,
+                     "refuse a start at which a mesh body crosses the cloth's triangles")
       .def_readwrite("energy_growth_limit", &DrapeOptions::energy_growth_limit,
                      "CVODE only: refuse a converged step that adds more than this fraction of "
                      "the energy scale while every obstacle is at rest; 0 = off");

@@ -43,6 +43,7 @@ class EngineOptions:
     atol_velocity_m_s: float = 0.1     #: CVODE absolute tolerance on velocities, m/s (docs/engine.md)
     error_norm: str = "rms"            #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
+    check_body_start: bool = True     #: refuse a start with a mesh body through the cloth's triangles (off for a continued drape)
     energy_growth_limit: float = 1e-2  #: CVODE: refuse a step adding more than this fraction of the energy scale (obstacles at rest; docs/engine.md, "Energy guard")
     euler_step_s: float = 1e-3         #: implicit Euler fixed step, s
     friction: float | None = None      #: Coulomb coefficient (default: fabric's, else 0.3)
@@ -120,6 +121,7 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
         raise InvalidInputError(f"energy_growth_limit = {opt.energy_growth_limit!r}: must be "
                                 "finite and >= 0 (0 = off)")
     d.energy_growth_limit = float(opt.energy_growth_limit)
+    d.check_body_start = bool(opt.check_body_start)
     e = d.implicit_euler
     e.step_s = opt.euler_step_s
     d.implicit_euler = e
@@ -178,13 +180,31 @@ class Run:
         opts = EngineOptions(**{**asdict(o), "alpha_1_s": o.settle_alpha_1_s, "rtol": o.settle_rtol,
                                 "atol_position_m": o.settle_atol_position_m,
                                 "atol_velocity_m_s": o.settle_atol_velocity_m_s,
-                                "error_norm": o.settle_error_norm})
+                                "error_norm": o.settle_error_norm,
+                                # a continuation, not a start: the draped state may hold
+                                # body-edge/cloth-edge crossings no contact term prevents
+                                "check_body_start": False})
         scene = DrapeScene(**{**self.scene.__dict__, "x0_m": self.V.copy()})
         nxt = Run(scene, opts)
         mine = self.metrics()
         nxt.before = {k: mine[k] for k in self.before}
         nxt.wall_s, nxt.t0_s = self.wall_s, self.time_s
         return nxt
+
+    def body_cloth_crossings(self, V: np.ndarray) -> int:
+        """Intersecting (body triangle, cloth triangle) pairs of the cloth at V (#V x 3, m)
+        with every fixed mesh body (exact, CGAL; collision/body_cloth_intersection). The
+        contact keeps body vertices off cloth triangles and cloth nodes out of bodies, not
+        body edges off cloth edges (docs/engine.md), so a drape can end with some."""
+        n = 0
+        for o in self.scene.obstacles:
+            if (id(o) in self.handles or _moves(o) or not isinstance(o.shape, _core.MeshShape)
+                    or o.mesh is None):
+                continue
+            Vb, Fb = o.mesh
+            n += len(_core.body_cloth_intersections(np.asarray(Vb, float), np.asarray(Fb, np.int32),
+                                                    V, self.F))
+        return n
 
     def obstacle_meshes(self) -> list:
         """The obstacles' drawn meshes (V, F) now: posable bodies at their current pose, read
@@ -262,6 +282,8 @@ class Run:
             "max_penetration_m": float(self.model.max_penetration_m(x, obst)) if obst else 0.0,
             # intersecting triangle pairs of the cloth (exact, CGAL): 0 with self_collision
             "self_intersections": int(_core.count_self_intersections(V, self.F)),
+            # intersecting (body triangle, cloth triangle) pairs with fixed mesh bodies (exact)
+            "body_cloth_crossings": self.body_cloth_crossings(V),
             "max_strain": float(strains.max_strain),
             "mean_strain": float(strains.mean_strain),
             "kinetic_energy_J": self.drape.kinetic_energy_J(),

@@ -92,7 +92,7 @@ Drape::Drape(Scene& scene, DrapeOptions options) : scene_(scene), options_(std::
     if (count > 5) v.add("nodes", std::to_string(count) + " inside", "only the first 5 are listed");
     v.throw_if_any();
   }
-  check_body_start(obst, x0);
+  if (options_.check_body_start) check_body_start(obst, x0);
   if (const SelfContactBarrier* self = cloth.model().self_contact()) check_self_start(*self, x0);
   problem_ = std::make_unique<ClothProblem>(
       scene_, s0,

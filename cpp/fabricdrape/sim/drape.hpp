@@ -53,6 +53,12 @@ struct DrapeOptions {
   /// blended norms): 3 of 10 runs stalled without the guard, none with 1e-2 (docs/engine.md,
   /// "Energy guard").
   double energy_growth_limit = 1e-2;
+  /// Refuse a start at which a mesh body crosses the cloth's triangles (Drape's
+  /// constructor). Off for a run that continues a drape (the settling phase of a to-rest
+  /// run): a draped state can hold body-edge against cloth-edge crossings, which no contact
+  /// term prevents (contact/contact_points.hpp, "Limit"); measured on the default shawl at
+  /// 2 s: 21 crossing triangle pairs.
+  bool check_body_start = true;
 };
 
 /// Rest criteria: the cloth is at rest when both hold.
