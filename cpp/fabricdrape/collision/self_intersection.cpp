@@ -1,54 +1,23 @@
 #include "fabricdrape/collision/self_intersection.hpp"
 
-// No Simbody header here: CGAL's internal assertions off (see triangle_mesh_tree.cpp).
-#ifndef CGAL_NDEBUG
-#define CGAL_NDEBUG
-#endif
-
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/intersections.h>
-
 #include <cmath>
 #include <string>
 
-#include "fabricdrape/collision/box_broad_phase.hpp"
-#include "fabricdrape/common/error.hpp"
+#include "fabricdrape/collision/cgal_triangles.hpp"
 
 namespace fabricdrape {
-namespace {
-
-using K = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Point = K::Point_3;
-using Triangle = K::Triangle_3;
-using Segment = K::Segment_3;
-
-}  // namespace
 
 std::vector<std::pair<int, int>> self_intersecting_triangle_pairs(const Eigen::MatrixX3d& V,
                                                                   const Eigen::MatrixX3i& F) {
   ViolationList vl("self_intersecting_triangle_pairs");
-  int bad = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if ((F(f, k) < 0 || F(f, k) >= V.rows()) && bad++ < 10)
-        vl.add("F(" + std::to_string(f) + ", " + std::to_string(k) + ")", std::to_string(F(f, k)),
-               "must be a node index in [0, " + std::to_string(V.rows()) + ")");
-  if (!V.allFinite()) vl.add("V", "non-finite coordinates", "must be finite (m)");
+  detail::check_triangle_mesh(vl, "", "node", V, F);
   vl.throw_if_any();
 
-  const int nf = static_cast<int>(F.rows());
-  std::vector<Point> P(V.rows());
-  for (Eigen::Index i = 0; i < V.rows(); ++i) P[i] = Point(V(i, 0), V(i, 1), V(i, 2));
-  std::vector<Aabb> boxes(nf);
-  std::vector<char> degenerate(nf, 0);
-  for (int f = 0; f < nf; ++f) {
-    for (int k = 0; k < 3; ++k) boxes[f].extend(V.row(F(f, k)).transpose());
-    degenerate[f] = CGAL::collinear(P[F(f, 0)], P[F(f, 1)], P[F(f, 2)]) ? 1 : 0;
-  }
+  const detail::CgalTriangles T(V, F);
   std::vector<std::pair<int, int>> cand, out;
-  overlapping_box_pairs(boxes, cand);
+  overlapping_box_pairs(T.box, cand);
   for (const auto& [f, g] : cand) {
-    if (degenerate[f] || degenerate[g]) continue;
+    if (T.degenerate[f] || T.degenerate[g]) continue;
     int shared = 0, sf = -1, sg = -1;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
@@ -58,14 +27,15 @@ std::vector<std::pair<int, int>> self_intersecting_triangle_pairs(const Eigen::M
           sg = j;
         }
     if (shared >= 2) continue;
-    const Triangle Tf(P[F(f, 0)], P[F(f, 1)], P[F(f, 2)]), Tg(P[F(g, 0)], P[F(g, 1)], P[F(g, 2)]);
+    const auto &Tf = T.tri[f], &Tg = T.tri[g];
     bool hit;
     if (shared == 0) {
       hit = CGAL::do_intersect(Tf, Tg);
     } else {
       // Edges opposite the shared node.
-      const Segment of(P[F(f, (sf + 1) % 3)], P[F(f, (sf + 2) % 3)]);
-      const Segment og(P[F(g, (sg + 1) % 3)], P[F(g, (sg + 2) % 3)]);
+      using Segment = detail::ExactKernel::Segment_3;
+      const Segment of(Tf.vertex((sf + 1) % 3), Tf.vertex((sf + 2) % 3));
+      const Segment og(Tg.vertex((sg + 1) % 3), Tg.vertex((sg + 2) % 3));
       hit = CGAL::do_intersect(of, Tg) || CGAL::do_intersect(og, Tf);
     }
     if (hit) out.emplace_back(std::min(f, g), std::max(f, g));

@@ -35,4 +35,10 @@ namespace fabricdrape {
 Eigen::Matrix<double, Eigen::Dynamic, 3> contact_points_S(const ShapeGeometry& geometry,
                                                           double spacing_m);
 
+/// Points given in a shape's frame (P x 3, m), in the world at `pose`: p_W = R_WS p_S + p_WS.
+inline Eigen::Matrix<double, Eigen::Dynamic, 3> to_world(
+    const Eigen::Matrix<double, Eigen::Dynamic, 3>& p_S, const Pose& pose) {
+  return (p_S * pose.R_WS.transpose()).rowwise() + pose.p_WS.transpose();
+}
+
 }  // namespace fabricdrape

@@ -81,13 +81,12 @@ int lsolve_wrap(N_Vector b, void* mem) {
 
 int solve(SUNNonlinearSolver s, N_Vector y0, N_Vector ycor, N_Vector w, realtype tol,
           booleantype call_lsetup, void* mem) {
-  Content& cc = *content(s);
-  cc.cvode_mem = mem;
-  cc.y0 = y0;
-  cc.have_ok = false;
-  const int flag = SUNNonlinSolSolve(inner(s), y0, ycor, w, tol, call_lsetup, &cc);
-  if (flag != SUN_NLS_SUCCESS) return flag;
   Content& c = *content(s);
+  c.cvode_mem = mem;
+  c.y0 = y0;
+  c.have_ok = false;
+  const int flag = SUNNonlinSolSolve(inner(s), y0, ycor, w, tol, call_lsetup, &c);
+  if (flag != SUN_NLS_SUCCESS) return flag;
   N_VLinearSum(1.0, y0, 1.0, ycor, c.y_trial);  // the state CVODE would accept
   bool ok = false;
   try {

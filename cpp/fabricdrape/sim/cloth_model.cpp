@@ -34,11 +34,6 @@ std::pair<double, int> min_rest_altitude_m(const ClothMesh& mesh) {
   return {best, at};
 }
 
-// Points given in a shape's frame (P x 3, m), in the world at `pose`: p_W = R_WS p_S + p_WS.
-BodyVertexContact::Points to_world(const BodyVertexContact::Points& p_S, const Pose& pose) {
-  return (p_S * pose.R_WS.transpose()).rowwise() + pose.p_WS.transpose();
-}
-
 // Barrier stiffness kappa, 1/s^2: the larger of the rest-gap value (a node resting at
 // s* dhat under its weight, shared among `pairs_per_node` active pairs) and the value that
 // stops a node arriving at `impact_speed_m_s` within 0.1 dhat, v^2 / (2 b(0.1 dhat)).

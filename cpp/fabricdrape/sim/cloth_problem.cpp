@@ -98,12 +98,14 @@ bool at_rest(const std::vector<PosedObstacle>& obstacles) {
 }
 }  // namespace
 
-double ClothProblem::total_energy_J(const SimTK::State& s, const Eigen::Ref<const Eigen::VectorXd>& x,
+double ClothProblem::total_energy_J(const SimTK::State& s,
+                                    const std::vector<PosedObstacle>& obstacles,
+                                    const Eigen::Ref<const Eigen::VectorXd>& x,
                                     const Eigen::Ref<const Eigen::VectorXd>& v,
                                     double& scale_J) const {
   const SelfContactCandidateCache* cache = scene_.cloth().self_candidate_cache(s);
-  const ClothEnergies e = scene_.model().energies(x, scene_.cloth().posed_obstacles(s),
-                                                  cache ? &cache->candidates : nullptr);
+  const ClothEnergies e =
+      scene_.model().energies(x, obstacles, cache ? &cache->candidates : nullptr);
   const double kinetic_J = 0.5 * v.cwiseProduct(masses3_).dot(v);
   scale_J = kinetic_J + e.membrane_J + e.bending_J + std::abs(e.contact_J) +
             std::abs(e.self_contact_J) + floor_J_;
@@ -112,14 +114,15 @@ double ClothProblem::total_energy_J(const SimTK::State& s, const Eigen::Ref<cons
 
 bool ClothProblem::energy_admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
                                      const Eigen::Ref<const Eigen::VectorXd>& v) {
-  if (energy_growth_limit_ == 0.0 || !at_rest(accepted_obstacles_) ||
-      !at_rest(scene_.cloth().posed_obstacles(work_)))
-    return true;
-  const double e_trial = total_energy_J(work_, x, v, trial_scale_J_);
+  if (energy_growth_limit_ == 0.0 || !at_rest(accepted_obstacles_)) return true;
+  const std::vector<PosedObstacle> obstacles = scene_.cloth().posed_obstacles(work_);
+  if (!at_rest(obstacles)) return true;
+  const double e_trial = total_energy_J(work_, obstacles, x, v, trial_scale_J_);
   if (!std::isfinite(accepted_energy_J_)) {  // not known yet: E at the accepted state
     SimTK::State s = accepted_;  // (accepted_ holds x and v; its prescribed poses may be old)
     load(s, last_accepted_t_, accepted_x_, accepted_v_, false);
-    accepted_energy_J_ = total_energy_J(s, accepted_x_, accepted_v_, accepted_scale_J_);
+    accepted_energy_J_ =
+        total_energy_J(s, accepted_obstacles_, accepted_x_, accepted_v_, accepted_scale_J_);
   }
   const double allowed_J = energy_growth_limit_ * accepted_scale_J_;
   if (e_trial - accepted_energy_J_ > allowed_J) {

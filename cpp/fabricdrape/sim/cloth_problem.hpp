@@ -116,7 +116,9 @@ class ClothProblem : public SecondOrderProblem {
 
   // Total energy (kinetic + potential), J, of a state loaded into `s`, and the guard's
   // scale S there (see the constructor).
-  double total_energy_J(const SimTK::State& s, const Eigen::Ref<const Eigen::VectorXd>& x,
+  // `obstacles`: those of `s`, posed.
+  double total_energy_J(const SimTK::State& s, const std::vector<PosedObstacle>& obstacles,
+                        const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>& v, double& scale_J) const;
   // The energy guard on the trial state loaded in work_: true if it passes (or is off).
   bool energy_admissible(const Eigen::Ref<const Eigen::VectorXd>& x,

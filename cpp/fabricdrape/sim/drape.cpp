@@ -4,27 +4,39 @@
 
 #include "fabricdrape/collision/body_cloth_intersection.hpp"
 #include "fabricdrape/collision/self_intersection.hpp"
+#include "fabricdrape/contact/contact_points.hpp"
 #include "fabricdrape/contact/mesh_shape.hpp"
 #include "fabricdrape/common/error.hpp"
 
 namespace fabricdrape {
+namespace {
+
+// The nodes of packed positions x (3 #V, m) as rows (#V x 3, m).
+Eigen::MatrixX3d node_rows(const Eigen::VectorXd& x) {
+  return Eigen::Map<const Eigen::Matrix<double, -1, 3, Eigen::RowMajor>>(x.data(), x.size() / 3, 3);
+}
+
+// "(x, y, z) m" of the centroid of triangle f of F over V, for messages.
+std::string centroid_text(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F, int f) {
+  const Eigen::Vector3d c = (V.row(F(f, 0)) + V.row(F(f, 1)) + V.row(F(f, 2))).transpose() / 3.0;
+  return "(" + format_number(c.x(), 4) + ", " + format_number(c.y(), 4) + ", " +
+         format_number(c.z(), 4) + ") m";
+}
+
+}  // namespace
 
 void Drape::check_self_start(const SelfContactBarrier& self, const Eigen::VectorXd& x0) const {
   // A start that crosses itself (exact triangle-triangle test) or brings non-adjacent parts
   // within the self-contact thickness is refused before any time is spent, saying where.
   const ClothMesh& mesh = scene_.model().mesh();
-  const Eigen::MatrixX3d V = Eigen::Map<const Eigen::Matrix<double, -1, 3, Eigen::RowMajor>>(
-      x0.data(), x0.size() / 3, 3);
+  const Eigen::MatrixX3d V = node_rows(x0);
   const auto pairs = self_intersecting_triangle_pairs(V, mesh.triangles());
   ViolationList v("drape start: the cloth intersects itself");
   if (!pairs.empty()) {
     const auto [f, g] = pairs.front();
-    const Eigen::Vector3d c = (V.row(mesh.triangles()(f, 0)) + V.row(mesh.triangles()(f, 1)) +
-                               V.row(mesh.triangles()(f, 2))).transpose() / 3.0;
     v.add("triangles " + std::to_string(f) + " and " + std::to_string(g),
-          "intersect near (" + format_number(c.x(), 4) + ", " + format_number(c.y(), 4) + ", " +
-              format_number(c.z(), 4) + ") m (" + std::to_string(pairs.size()) +
-              " intersecting pairs)",
+          "intersect near " + centroid_text(V, mesh.triangles(), f) + " (" +
+              std::to_string(pairs.size()) + " intersecting pairs)",
           "the cloth must start free of self-intersections");
   } else if (!self.admissible(x0)) {
     v.add("self-contact gap", format_number(self.min_gap_m(x0), 4) + " m",
@@ -39,22 +51,17 @@ void Drape::check_body_start(const std::vector<PosedObstacle>& obstacles,
   // A mesh body already through a cloth triangle with every node outside it (a feature
   // narrower than the triangle) is refused, saying where (body_cloth_intersection.hpp).
   const ClothMesh& mesh = scene_.model().mesh();
-  const Eigen::MatrixX3d V = Eigen::Map<const Eigen::Matrix<double, -1, 3, Eigen::RowMajor>>(
-      x0.data(), x0.size() / 3, 3);
+  const Eigen::MatrixX3d V = node_rows(x0);
   ViolationList v("drape start: the cloth intersects a body");
   for (size_t k = 0; k < obstacles.size(); ++k) {
     const auto* body = std::get_if<MeshShape>(&obstacles[k].shape().geometry());
     if (!body) continue;
-    const Pose& X = obstacles[k].pose();
-    const Eigen::MatrixX3d body_W =
-        (body->tree().V() * X.R_WS.transpose()).rowwise() + X.p_WS.transpose();
+    const Eigen::MatrixX3d body_W = to_world(body->tree().V(), obstacles[k].pose());
     const auto pairs = body_cloth_intersections(body_W, body->tree().F(), V, mesh.triangles());
     if (pairs.empty()) continue;
     const auto [b, f] = pairs.front();
-    const Eigen::Vector3d c = (V.row(mesh.triangles()(f, 0)) + V.row(mesh.triangles()(f, 1)) +
-                               V.row(mesh.triangles()(f, 2))).transpose() / 3.0;
-    v.add("cloth triangle " + std::to_string(f) + " (centroid (" + format_number(c.x(), 4) +
-              ", " + format_number(c.y(), 4) + ", " + format_number(c.z(), 4) + ") m)",
+    v.add("cloth triangle " + std::to_string(f) + " (centroid " +
+              centroid_text(V, mesh.triangles(), f) + ")",
           "crosses triangle " + std::to_string(b) + " of obstacle " + std::to_string(k) +
               " (mesh; " + std::to_string(pairs.size()) + " intersecting triangle pairs)",
           "the cloth must start clear of every body (a body through a cloth triangle stays "
