@@ -39,6 +39,8 @@ void define_cloth_model(py::module_& m) {
                      "self-contact barrier + continuous collision detection (default on)")
       .def_readwrite("body_vertex_contact", &ClothModelOptions::body_vertex_contact,
                      "mesh-body vertices against cloth triangles (default on)")
+      .def_readwrite("body_edge_contact", &ClothModelOptions::body_edge_contact,
+                     "with body_vertex_contact: body edges against cloth edges (default on)")
       .def_readwrite("self_contact_damping_1_s", &ClothModelOptions::self_contact_damping_1_s,
                      "normal damping of the self-contact pairs, 1/s")
       .def_readwrite("self_friction_mu", &ClothModelOptions::self_friction_mu,

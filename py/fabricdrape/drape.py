@@ -52,6 +52,7 @@ class EngineOptions:
     membrane_beta_s: float = 1e-4      #: membrane strain-rate damping, s
     self_collision: bool = True        #: cloth-cloth barrier + continuous collision detection
     body_vertex_contact: bool = True   #: mesh-body vertices vs cloth triangles (docs/engine.md)
+    body_edge_contact: bool = True     #: with body_vertex_contact: body edges vs cloth edges
     rest_speed_m_s: float = 2e-3       #: at rest: RMS node speed below this, m/s
     rest_force: float = 2e-2           #: at rest: max |F_i| / (m_i g + |contact_i|) below this
     # The settling phase of to-rest runs (docs/engine.md, "At rest"):
@@ -90,6 +91,7 @@ def _model(scene: DrapeScene, opt: EngineOptions) -> "_core.ClothModel":
     o.damping = d
     o.self_collision = bool(opt.self_collision)
     o.body_vertex_contact = bool(opt.body_vertex_contact)
+    o.body_edge_contact = bool(opt.body_edge_contact)
     fabric = scene.fabric
     if opt.friction is not None or opt.thickness_m is not None:
         fabric = fabric.replace(**({"friction": opt.friction} if opt.friction is not None else {}),
@@ -181,8 +183,8 @@ class Run:
                                 "atol_position_m": o.settle_atol_position_m,
                                 "atol_velocity_m_s": o.settle_atol_velocity_m_s,
                                 "error_norm": o.settle_error_norm,
-                                # a continuation, not a start: the draped state may hold
-                                # body-edge/cloth-edge crossings no contact term prevents
+                                # a continuation of a state the engine produced, not a
+                                # start (without body_edge_contact it may hold crossings)
                                 "check_body_start": False})
         scene = DrapeScene(**{**self.scene.__dict__, "x0_m": self.V.copy()})
         nxt = Run(scene, opts)
@@ -193,9 +195,9 @@ class Run:
 
     def body_cloth_crossings(self, V: np.ndarray) -> int:
         """Intersecting (body triangle, cloth triangle) pairs of the cloth at V (#V x 3, m)
-        with every fixed mesh body (exact, CGAL; collision/body_cloth_intersection). The
-        contact keeps body vertices off cloth triangles and cloth nodes out of bodies, not
-        body edges off cloth edges (docs/engine.md), so a drape can end with some."""
+        with every fixed mesh body (exact, CGAL; collision/body_cloth_intersection): 0 when
+        the body-edge pairs are on (EngineOptions.body_edge_contact) and every step passed
+        the CCD; the count shows what a run without them let through."""
         n = 0
         for o in self.scene.obstacles:
             if (id(o) in self.handles or _moves(o) or not isinstance(o.shape, _core.MeshShape)

@@ -16,8 +16,9 @@ Definition (what ``contact_pressure`` computes, in this order):
    barycentric weights of the closest point (``TriangleMeshTree.closest_points``), so the
    sum of the shares is ``f_n,i``.
 3. With body-vertex contact (the default for mesh bodies, docs/engine.md), the body's
-   vertices also press on the cloth's triangles directly: the cloth's force on vertex v
-   through those pairs, ``g_v`` (``ClothModel.body_vertex_reactions_N``), adds
+   vertices also press on the cloth's triangles, and its edges on the cloth's edges, directly:
+   the cloth's force on vertex v through those pairs (an edge pair's force on the body
+   edge's two end vertices), ``g_v`` (``ClothModel.body_vertex_reactions_N``), adds
    ``f_n,v = max(-g_v . n_v, 0)`` to the vertex's share, with ``n_v`` the area-weighted
    vertex normal (outward for a closed body); a negative part is dropped and reported as in
    step 1. The node forces of step 1 are then the node contacts' alone

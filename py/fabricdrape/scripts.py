@@ -59,6 +59,10 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
                         "poke through a coarse cloth between its nodes (default: on; a coarse "
                         "cloth then rests a few mm above a curved mesh body, where its flat "
                         "triangles clear the body's vertices, see docs/engine.md)")
+    p.add_argument("--body-edge-contact", action=argparse.BooleanOptionalAction, default=True,
+                   help="with --body-vertex-contact: keep the body's edges off the cloth's "
+                        "edges, so a body edge cannot cross a cloth edge between nodes and "
+                        "vertices (default: on)")
     p.add_argument("--no-render", action="store_true", help="skip final.png / anim.gif")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -133,7 +137,8 @@ def engine_from(args: argparse.Namespace) -> EngineOptions:
     return EngineOptions(integrator=args.integrator, euler_step_s=args.euler_step,
                          rtol=args.rtol, friction=args.friction, thickness_m=args.thickness,
                          self_collision=not args.no_self_collision,
-                         body_vertex_contact=args.body_vertex_contact)
+                         body_vertex_contact=args.body_vertex_contact,
+                         body_edge_contact=args.body_edge_contact)
 
 
 def out_dir(args: argparse.Namespace, scene: str) -> Path:

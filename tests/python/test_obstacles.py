@@ -161,3 +161,56 @@ def test_a_table_rim_does_not_cut_through_a_coarse_cloth(rim_samples):
         assert crossings == 0
     else:
         assert crossings > 0
+
+
+def _ridge_body(tmp_path, half_width_m=0.03, height_m=0.05, half_length_m=0.4):
+    """A closed triangular prism lying along z (a knife-edge ridge): 6 vertices, its apex a
+    single 0.8 m edge at height height_m, loaded back through load_body."""
+    w, h, L = half_width_m, height_m, half_length_m
+    V = np.array([[-w, 0, -L], [w, 0, -L], [0, h, -L], [-w, 0, L], [w, 0, L], [0, h, L]], float)
+    F = np.array([[0, 2, 1], [3, 4, 5],              # end caps
+                  [0, 3, 5], [0, 5, 2],              # -x slope
+                  [1, 2, 5], [1, 5, 4],              # +x slope
+                  [0, 1, 4], [0, 4, 3]])             # bottom
+    # orient outward from the centroid (robust to the hand-written winding)
+    c = V.mean(axis=0)
+    n = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    flip = np.einsum("ij,ij->i", n, V[F].mean(axis=1) - c) < 0
+    F[flip] = F[flip][:, ::-1]
+    path = tmp_path / "ridge.obj"
+    _core.write_mesh(str(path), V, F)
+    return fabricdrape.load_body(path, units="m", up="Y")  # longer than tall: say which is up
+
+
+@pytest.mark.parametrize("edge_contact", [True, False])
+def test_a_knife_edge_ridge_does_not_cut_through_a_coarse_cloth(tmp_path, edge_contact):
+    """A 0.4 m cloth of 5 x 5 nodes (10 cm spacing) falls from 1 cm above a prism's ridge
+    (one 0.8 m mesh edge, longer than the cloth, between two node columns): no body vertex
+    and no cloth node meets the other mesh, so only body-edge against cloth-edge pairs
+    (body_edge_contact.hpp) can hold the cloth on the ridge. Reference: the exact
+    body/cloth triangle intersection count (CGAL, _core.body_cloth_intersections) after
+    0.3 s. With the edge pairs: 0 and no penetration. The control without them must show
+    crossings (the ridge cuts the cloth), so the check can fail."""
+    body = _ridge_body(tmp_path)
+    ob = obstacles.mesh_body(body, center_m=(0.05, 0.0, 0.0))  # apex at x = 0.05
+    apex_y = float(body.vertices[:, 1].max())
+    mesh = _core.make_rectangle(0.4, 0.4, 5, 5, 0.0)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, apex_y + 0.01)
+    scene = DrapeScene("ridge", fabrics.get("cotton"), mesh, x0, [ob, obstacles.floor(0.0)])
+    r = Run(scene, EngineOptions(self_collision=False, body_edge_contact=edge_contact))
+    for k in range(1, 16):
+        r.advance_to(0.02 * k)
+    V = np.asarray(r.drape.x).reshape(-1, 3)
+    Vb, Fb = ob.mesh
+    crossings = len(_core.body_cloth_intersections(np.asarray(Vb, float), np.asarray(Fb, np.int32),
+                                                   V, np.asarray(mesh.triangles)))
+    m = r.metrics()
+    print(f"\n[ measured ] ridge, edge contact {edge_contact}: {crossings} crossing pairs, "
+          f"{m['steps']} steps, highest cloth node {V[:, 1].max() - apex_y:+.4f} m above the apex")
+    if edge_contact:
+        assert m["max_penetration_m"] == 0.0
+        assert crossings == 0
+        # held on the ridge: the cloth's highest node lies above the apex
+        assert V[:, 1].max() > apex_y
+    else:
+        assert crossings > 0

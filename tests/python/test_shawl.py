@@ -66,6 +66,7 @@ def test_shawl_fast_run_writes_outputs_and_pressure(tmp_path):
     assert m["status"] == "ok" and m["sim_time_s"] == pytest.approx(0.3)
     assert m["max_penetration_m"] == 0.0
     assert m["self_intersections"] == 0  # self-collision is on by default
+    assert m["body_cloth_crossings"] == 0  # body-edge pairs are on by default
     cfg = json.loads((out / "config.json").read_text())
     assert cfg["fabric"]["name"] == "silk" and cfg["body"] == "body-38"
     assert cfg["obstacles"][0]["kind"] == "mesh"
@@ -91,6 +92,14 @@ def test_shawl_fast_run_writes_outputs_and_pressure(tmp_path):
     touched[F[np.asarray(cp.triangle)[near]].ravel()] = True
     cloth = _core.TriangleMeshTree(x, Fc)
     touched |= np.asarray(cloth.closest_points(np.ascontiguousarray(V)).distance) <= reach + 1e-9
+    # ... or ends a body edge that may be within that range of a cloth edge (the body-edge
+    # pairs put their reaction on the edge's two ends): its midpoint within reach + half its
+    # length of the cloth, a superset of those edges.
+    Eb = np.asarray(tree.edges)
+    mid = 0.5 * (V[Eb[:, 0]] + V[Eb[:, 1]])
+    half = 0.5 * np.linalg.norm(V[Eb[:, 1]] - V[Eb[:, 0]], axis=1)
+    close = np.asarray(cloth.closest_points(np.ascontiguousarray(mid)).distance) <= reach + half + 1e-9
+    touched[Eb[close].ravel()] = True
     assert np.all(p[~touched] == 0.0)
     assert np.count_nonzero(p > 0) > 0
     assert np.all(p >= 0.0)  # tensile (damping) components are dropped, and reported
@@ -244,6 +253,9 @@ def test_default_shawl_to_rest(tmp_path):
     assert r.returncode == 0, r.stderr
     m = json.loads((out / "metrics.json").read_text())
     assert m["at_rest"] and m["max_penetration_m"] == 0.0 and m["self_intersections"] == 0
+    # Exact body/cloth triangle intersections: 21 at 2 s and 22 at rest before the body-edge
+    # pairs (body_edge_contact.hpp), 0 with them at 2 s (measured 2026-12-18).
+    assert m["body_cloth_crossings"] == 0
     fb = m["force_balance"]
     assert fb["residual_N"] <= fb["bound_at_rest_N"]
     assert fb["vertical_contact_over_weight"] == pytest.approx(1.0, abs=0.05)

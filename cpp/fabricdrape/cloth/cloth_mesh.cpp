@@ -182,4 +182,15 @@ Eigen::MatrixX3d horizontal_sheet(const Eigen::MatrixX2d& pattern_uv_m, double h
   return X;
 }
 
+Eigen::VectorXd ClothMesh::rest_edge_lengths_m() const {
+  Eigen::VectorXd L = Eigen::VectorXd::Zero(edges_.rows());
+  for (Eigen::Index f = 0; f < triangles_.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {  // the edge opposite corner k joins corners i and j
+      const int i = (k + 1) % 3, j = (k + 2) % 3;
+      const double du = rest_(f, 2 * i) - rest_(f, 2 * j), dv = rest_(f, 2 * i + 1) - rest_(f, 2 * j + 1);
+      L[tri_edges_(f, k)] = std::sqrt(du * du + dv * dv);
+    }
+  return L;
+}
+
 }  // namespace fabricdrape

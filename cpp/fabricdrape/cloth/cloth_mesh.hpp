@@ -58,6 +58,9 @@ class ClothMesh {
   /// True for nodes on a boundary edge (#V).
   const std::vector<bool>& boundary_node() const { return boundary_node_; }
 
+  /// Rest length of each edge (#E, m), from the rest corners of (one of) its triangles.
+  Eigen::VectorXd rest_edge_lengths_m() const;
+
   /// Lumped node masses, kg (#V): each triangle gives rho * area / 3 to each corner.
   /// `rho_kg_m2_per_panel` has one areal density per panel.
   Eigen::VectorXd lumped_masses_kg(const std::vector<double>& rho_kg_m2_per_panel) const;

@@ -28,4 +28,14 @@ std::vector<std::pair<int, int>> body_cloth_intersections(const Eigen::MatrixX3d
                                                           const Eigen::MatrixX3d& cloth_V,
                                                           const Eigen::MatrixX3i& cloth_F);
 
+/// Every intersecting pair (segment, cloth triangle) of the segments P(E(q, 0)) - P(E(q, 1))
+/// (P #P x 3, m, E #Q x 2 row indices; the sharp edges of an analytic obstacle as chords,
+/// contact_points.hpp) and the cloth (cloth_V #V x 3, m, same frame, cloth_F #F x 3),
+/// sorted; zero-length segments and degenerate triangles are skipped. Touching counts.
+/// Throws InvalidInput for indices out of range or non-finite coordinates.
+std::vector<std::pair<int, int>> segment_cloth_intersections(const Eigen::MatrixX3d& P,
+                                                             const Eigen::MatrixX2i& E,
+                                                             const Eigen::MatrixX3d& cloth_V,
+                                                             const Eigen::MatrixX3i& cloth_F);
+
 }  // namespace fabricdrape

@@ -127,23 +127,40 @@ double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd
 
 }  // namespace
 
-double point_triangle_safe_fraction(const Vector12d& x0, const Vector12d& dx,
-                                    double min_separation_m, const CcdOptions& options) {
+namespace {
+
+// One pair's CCD with its inputs checked (point_triangle_safe_fraction, edge_edge_safe_fraction).
+double pair_safe_fraction(const char* who, const Vector12d& x0, const Vector12d& dx,
+                          bool edge_edge, double min_separation_m, const CcdOptions& options) {
   if (!x0.allFinite() || !dx.allFinite() || !(min_separation_m >= 0) ||
       !(options.conservative_rescaling > 0 && options.conservative_rescaling < 1) ||
       options.max_iterations < 1)
-    throw InvalidInput("point_triangle_safe_fraction",
+    throw InvalidInput(who,
                        {{"x0_m, dx_m, min_separation_m, options", "non-finite or out of range",
                          "must be finite, min_separation_m >= 0, rescaling in (0, 1), "
                          "max_iterations >= 1"}});
-  const double d0 = std::sqrt(point_triangle_distance2(x0.segment<3>(0), x0.segment<3>(3),
-                                                       x0.segment<3>(6), x0.segment<3>(9)));
+  const Vector3d a = x0.segment<3>(0), b = x0.segment<3>(3), c = x0.segment<3>(6),
+                 d = x0.segment<3>(9);
+  const double d0 = std::sqrt(edge_edge ? edge_edge_distance2(a, b, c, d)
+                                        : point_triangle_distance2(a, b, c, d));
   if (!(d0 > min_separation_m))
-    throw SimulationError("point_triangle_safe_fraction: the start distance " +
-                          format_number(d0) + " m is <= min_separation_m = " +
-                          format_number(min_separation_m) + " m");
-  return std::min(1.0, additive_ccd(x0, dx, false, min_separation_m, 1.0,
+    throw SimulationError(std::string(who) + ": the start distance " + format_number(d0) +
+                          " m is <= min_separation_m = " + format_number(min_separation_m) + " m");
+  return std::min(1.0, additive_ccd(x0, dx, edge_edge, min_separation_m, 1.0,
                                     options.conservative_rescaling, options.max_iterations));
+}
+
+}  // namespace
+
+double point_triangle_safe_fraction(const Vector12d& x0, const Vector12d& dx,
+                                    double min_separation_m, const CcdOptions& options) {
+  return pair_safe_fraction("point_triangle_safe_fraction", x0, dx, false, min_separation_m,
+                            options);
+}
+
+double edge_edge_safe_fraction(const Vector12d& x0, const Vector12d& dx,
+                               double min_separation_m, const CcdOptions& options) {
+  return pair_safe_fraction("edge_edge_safe_fraction", x0, dx, true, min_separation_m, options);
 }
 
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,

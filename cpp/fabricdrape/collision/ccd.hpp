@@ -59,6 +59,12 @@ double point_triangle_safe_fraction(const Eigen::Matrix<double, 12, 1>& x0_m,
                                     const Eigen::Matrix<double, 12, 1>& dx_m,
                                     double min_separation_m, const CcdOptions& options = {});
 
+/// The same for one edge-edge pair: edges (ea0, ea1) and (eb0, eb1) moving linearly by
+/// (dea0, dea1, deb0, deb1) (12-vectors in that order, m).
+double edge_edge_safe_fraction(const Eigen::Matrix<double, 12, 1>& x0_m,
+                               const Eigen::Matrix<double, 12, 1>& dx_m,
+                               double min_separation_m, const CcdOptions& options = {});
+
 /// The same over given candidate pairs only, without a broad phase: `point_triangle` holds
 /// (node, triangle) and `edge_edge` (edge a, edge b) index pairs (those of a
 /// SelfContactCandidates). The result is max_safe_fraction's whenever the candidates hold

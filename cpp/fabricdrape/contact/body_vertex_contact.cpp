@@ -52,50 +52,26 @@ BodyVertexContact::BodyVertexContact(const ClothMesh& mesh, Eigen::VectorXd node
   weight_.resize(F_.rows());
   for (Eigen::Index f = 0; f < F_.rows(); ++f)
     weight_[f] = (mass_[F_(f, 0)] + mass_[F_(f, 1)] + mass_[F_(f, 2)]) / 3.0;
-  build_grid();
+  grid_ = std::make_shared<const PointGrid>(points_, params_.thickness_m + params_.dhat_m);
 }
 
-void BodyVertexContact::build_grid() {
-  const int np = num_points();
-  if (np == 0) return;
-  grid_lo_ = points_.colwise().minCoeff().transpose();
-  const Eigen::Vector3d ext = points_.colwise().maxCoeff().transpose() - grid_lo_;
-  // Cell edge: the edge of a cube holding one point on average in the points' box (each
-  // side padded by the barrier's reach so flat or collinear point sets get a volume), then
-  // enlarged until there are at most 2 P cells; never below the reach, so a cloth triangle
-  // meets few empty cells.
-  const double reach = params_.thickness_m + params_.dhat_m;
-  const Eigen::Vector3d padded = ext.array() + reach;
-  double h = std::max(std::cbrt(padded.prod() / np), reach);
-  const auto cells = [&](double c) {
-    double n = 1.0;
-    for (int k = 0; k < 3; ++k) n *= std::floor(ext[k] / c) + 1.0;
-    return n;
-  };
-  while (cells(h) > 2.0 * np + 8.0) h *= 1.25;
-  cell_m_ = h;
-  for (int k = 0; k < 3; ++k) dims_[k] = static_cast<int>(std::floor(ext[k] / h)) + 1;
-  const size_t nc = static_cast<size_t>(dims_[0]) * dims_[1] * dims_[2];
-  // Counting sort of the points by cell.
-  std::vector<int> cell_of(np);
-  cell_start_.assign(nc + 1, 0);
-  for (int j = 0; j < np; ++j) {
-    int c[3];
-    for (int k = 0; k < 3; ++k)
-      c[k] = std::min(dims_[k] - 1,
-                      static_cast<int>(std::floor((points_(j, k) - grid_lo_[k]) / h)));
-    cell_of[j] = (c[2] * dims_[1] + c[1]) * dims_[0] + c[0];
-    ++cell_start_[cell_of[j] + 1];
-  }
-  for (size_t c = 0; c < nc; ++c) cell_start_[c + 1] += cell_start_[c];
-  std::vector<int> fill(cell_start_.begin(), cell_start_.end() - 1);
-  cell_point_.resize(np);
-  cell_xyz_.resize(3 * static_cast<size_t>(np));
-  for (int j = 0; j < np; ++j) {
-    const int at = fill[cell_of[j]]++;
-    cell_point_[at] = j;
-    for (int k = 0; k < 3; ++k) cell_xyz_[3 * static_cast<size_t>(at) + k] = points_(j, k);
-  }
+BodyVertexContact::BodyVertexContact(const ClothMesh& mesh, Eigen::VectorXd node_mass_kg,
+                                     Points points_W_m, std::shared_ptr<const PointGrid> grid_S,
+                                     const Pose& pose_WS, BodyVertexContactParameters params)
+    : BodyVertexContact(mesh, std::move(node_mass_kg), Points(0, 3), params) {
+  if (!grid_S || grid_S->num_points() != points_W_m.rows())
+    throw InvalidInput("BodyVertexContact",
+                       {{"grid_S", grid_S ? std::to_string(grid_S->num_points()) + " points" : "null",
+                         "must hold the " + std::to_string(points_W_m.rows()) +
+                             " points of points_W_m, in the body's frame"}});
+  ViolationList vl("BodyVertexContact");
+  for (const Violation& v : check_pose(pose_WS, "pose_WS")) vl.add(v.field, v.value, v.rule);
+  if (!points_W_m.allFinite()) vl.add("points_W_m", "non-finite coordinates", "must be finite (m)");
+  vl.throw_if_any();
+  points_ = std::move(points_W_m);
+  grid_ = std::move(grid_S);
+  pose_WG_ = pose_WS;
+  grid_is_world_ = false;
 }
 
 void BodyVertexContact::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) const {
@@ -112,7 +88,7 @@ void BodyVertexContact::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
 
 void BodyVertexContact::swept_candidates(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                          const Eigen::Ref<const Eigen::VectorXd>& x1,
-                                         BodyVertexCandidates& out) const {
+                                         BodyVertexCandidates& out, double extra_m) const {
   check_size(x0);
   check_size(x1);
   for (const auto* x : {&x0, &x1})
@@ -122,67 +98,44 @@ void BodyVertexContact::swept_candidates(const Eigen::Ref<const Eigen::VectorXd>
                            {{"x[" + std::to_string(i) + "]", num((*x)[i]), "must be finite (m)"}});
   out.clear();
   if (num_points() == 0) return;
+  // Node positions in the grid's frame G (p_G = R^T (p_W - o)); the world itself when G = W.
+  const auto in_grid = [&](const Eigen::Ref<const Eigen::VectorXd>& x, int node) -> Eigen::Vector3d {
+    const Eigen::Vector3d p = x.segment<3>(3 * node);
+    return grid_is_world_ ? p : Eigen::Vector3d(pose_WG_.R_WS.transpose() * (p - pose_WG_.p_WS));
+  };
   // A point within distance r of a triangle lies in the triangle's box inflated by r (the
-  // box gap is at most the Euclidean distance); over a straight step, in the hull of its
-  // boxes at both ends.
-  const double r = params_.thickness_m + params_.dhat_m;
+  // box gap is at most the Euclidean distance, in any orthonormal frame); over a straight
+  // step, in the hull of its boxes at both ends.
+  const double r = params_.thickness_m + params_.dhat_m + extra_m;
   const int nf = static_cast<int>(F_.rows());
   for (int f = 0; f < nf; ++f) {
     Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector3d hi = -lo;
     for (const auto* x : {&x0, &x1})
       for (int k = 0; k < 3; ++k) {
-        lo = lo.cwiseMin(Eigen::Vector3d(x->segment<3>(3 * F_(f, k))));
-        hi = hi.cwiseMax(Eigen::Vector3d(x->segment<3>(3 * F_(f, k))));
+        const Eigen::Vector3d p = in_grid(*x, F_(f, k));
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
       }
     lo.array() -= r;
     hi.array() += r;
-    int i0[3], i1[3];
-    bool outside = false;
-    for (int k = 0; k < 3; ++k) {
-      const double l = std::floor((lo[k] - grid_lo_[k]) / cell_m_);
-      const double u = std::floor((hi[k] - grid_lo_[k]) / cell_m_);
-      if (u < 0 || l > dims_[k] - 1) outside = true;  // the box misses the grid
-      i0[k] = static_cast<int>(std::max(l, 0.0));
-      i1[k] = static_cast<int>(std::min(u, static_cast<double>(dims_[k] - 1)));
-    }
-    if (outside) continue;
-    for (int kz = i0[2]; kz <= i1[2]; ++kz)
-      for (int ky = i0[1]; ky <= i1[1]; ++ky)
-        for (int kx = i0[0]; kx <= i1[0]; ++kx) {
-          const int cell = (kz * dims_[1] + ky) * dims_[0] + kx;
-          for (int at = cell_start_[cell]; at < cell_start_[cell + 1]; ++at) {
-            const double* p = &cell_xyz_[3 * static_cast<size_t>(at)];
-            if (p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1] &&
-                p[2] >= lo[2] && p[2] <= hi[2])
-              out.push_back({cell_point_[at], f});
-          }
-        }
+    grid_->for_each_in_box(lo, hi, [&](int point) { out.push_back({point, f}); });
   }
 }
 
 double BodyVertexContact::max_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
-                                            const Eigen::Ref<const Eigen::VectorXd>& x1,
-                                            const Points* start) const {
+                                          const Eigen::Ref<const Eigen::VectorXd>& x1,
+                                          const Points* start) const {
   if (start && start->rows() != points_.rows())
     throw InvalidInput("BodyVertexContact::max_safe_fraction",
                        {{"points_at_start_W_m", std::to_string(start->rows()) + " rows",
                          "must have one row per point (" + std::to_string(points_.rows()) + ")"}});
+  // The grid holds the end pose; a moving point is found by boxes grown by the largest
+  // point displacement.
+  const double grow =
+      start && points_.rows() ? (points_ - *start).rowwise().norm().maxCoeff() : 0.0;
   BodyVertexCandidates c;
-  if (start) {
-    // The grid holds the end positions; a moving point is found by a box grown by its own
-    // displacement (the largest one bounds all).
-    const double grow = (points_ - *start).rowwise().norm().maxCoeff();
-    Eigen::VectorXd lo = x0, hi = x1;  // widen the cloth's swept boxes by the points' motion
-    for (Eigen::Index i = 0; i < lo.size(); ++i) {
-      const double a = std::min(x0[i], x1[i]) - grow, b = std::max(x0[i], x1[i]) + grow;
-      lo[i] = a;
-      hi[i] = b;
-    }
-    swept_candidates(lo, hi, c);
-  } else {
-    swept_candidates(x0, x1, c);
-  }
+  swept_candidates(x0, x1, c, grow);
   double t = 1.0;
   Eigen::Matrix<double, 12, 1> y, dy;
   for (const auto& [pt, f] : c) {

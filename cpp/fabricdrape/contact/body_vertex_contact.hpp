@@ -46,12 +46,14 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
+#include "fabricdrape/contact/feature_grid.hpp"
 #include "fabricdrape/energy/energy_term.hpp"
 
 namespace fabricdrape {
@@ -99,6 +101,13 @@ class BodyVertexContact : public EnergyTerm {
   /// "params.kappa_1_s2") at once.
   BodyVertexContact(const ClothMesh& mesh, Eigen::VectorXd node_mass_kg, Points points_W_m,
                     BodyVertexContactParameters params = {});
+  /// The same with a grid of the points built once in the body's frame S (a MeshShape's
+  /// vertex_grid()): `grid_S` must hold points_W_m carried into S by the inverse of
+  /// `pose_WS` (p_S = R_WS^T (p_W - p_WS)), in the same order (InvalidInput if its count
+  /// differs). The broad phase then carries the cloth into S instead of building a grid.
+  BodyVertexContact(const ClothMesh& mesh, Eigen::VectorXd node_mass_kg, Points points_W_m,
+                    std::shared_ptr<const PointGrid> grid_S, const Pose& pose_WS,
+                    BodyVertexContactParameters params = {});
 
   std::string name() const override { return "body_vertex_contact"; }
   /// E at cloth positions x (3 #V, m), J; +inf if inadmissible.
@@ -120,16 +129,17 @@ class BodyVertexContact : public EnergyTerm {
                    Triplets& hess, bool project_psd) const;
 
   /// Broad phase at x (3 #V, m, finite, else InvalidInput naming the first bad entry): every
-  /// point inside a triangle's box inflated by thickness + dhat, found through a uniform grid
-  /// of the fixed points built once at construction (no O(P #F) loop; the grid is cheaper
-  /// per evaluation than re-sorting all boxes with box_broad_phase.hpp, since only the
+  /// point inside a triangle's box (in the grid's frame) inflated by thickness + dhat, found
+  /// through a uniform grid of the fixed points (feature_grid.hpp; no O(P #F) loop; only the
   /// triangles move). `out` is cleared first; ordered by triangle.
   void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, BodyVertexCandidates& out) const;
   /// Broad phase of a straight step x0 -> x1 (3 #V each, m, finite): every point inside the
-  /// hull of a triangle's boxes at x0 and x1, inflated by thickness + dhat (a superset of
-  /// the pairs that come within reach during the step).
+  /// hull of a triangle's boxes at x0 and x1, inflated by thickness + dhat + extra_m (a
+  /// superset of the pairs that come within reach during the step while each point moves
+  /// by at most extra_m >= 0, m).
   void swept_candidates(const Eigen::Ref<const Eigen::VectorXd>& x0,
-                        const Eigen::Ref<const Eigen::VectorXd>& x1, BodyVertexCandidates& out) const;
+                        const Eigen::Ref<const Eigen::VectorXd>& x1, BodyVertexCandidates& out,
+                        double extra_m = 0.0) const;
   /// Continuous collision detection of the step x0 -> x1 of the cloth with the points moving
   /// from `points_at_start_W_m` (P x 3, m; null: the points do not move) to points_W_m():
   /// the largest fraction in (0, 1] along which no pair comes within the thickness, by
@@ -168,7 +178,6 @@ class BodyVertexContact : public EnergyTerm {
 
  private:
   void check_size(const Eigen::Ref<const Eigen::VectorXd>& x) const;
-  void build_grid();  // fills the grid members from points_ (constructor only)
   // Calls f(pair, energy, grad12, hess12) for every active pair of `c` (the 12-vectors in
   // the order point, t0, t1, t2; filled when requested). At an inadmissible pair: throws
   // SimulationError if `throw_on_bad`, else returns false at once.
@@ -180,15 +189,9 @@ class BodyVertexContact : public EnergyTerm {
   Eigen::VectorXd mass_;
   Eigen::VectorXd weight_;
   Points points_;
-  // Uniform grid of the points (built once): cell (i, j, k) spans grid_lo_ + [i, i+1) cell_m_
-  // etc.; the points of cell c are cell_xyz_[3 cell_start_[c] ...] (coordinates copied in
-  // cell order for locality) with indices cell_point_[cell_start_[c] ...].
-  Eigen::Vector3d grid_lo_ = Eigen::Vector3d::Zero();
-  double cell_m_ = 1.0;
-  std::array<int, 3> dims_{{0, 0, 0}};
-  std::vector<int> cell_start_;
-  std::vector<int> cell_point_;
-  std::vector<double> cell_xyz_;
+  std::shared_ptr<const PointGrid> grid_;  // the points in the grid's frame G
+  Pose pose_WG_;                           // G in the world (identity: G = W)
+  bool grid_is_world_ = true;
   BodyVertexContactParameters params_;
   double kappa_ = 0.0;
 };

@@ -18,12 +18,16 @@ struct MeshShape::Impl {
   std::vector<std::string> warnings;
   double surface_tolerance_m = 0.0;  // the tree's "on the surface" distance (see header)
   TriangleMeshTree tree;
+  std::shared_ptr<const PointGrid> vertex_grid;
+  std::shared_ptr<const SegmentGrid> edge_grid;
 
   Impl(TriangleMeshTree t, MeshShapeOptions o, MeshCheck c, bool s, bool f,
        std::vector<std::string> w)
       : options(o), check(c), solid(s), flipped(f), warnings(std::move(w)), tree(std::move(t)) {
     const Eigen::MatrixX3d& V = tree.V();
     surface_tolerance_m = 1e-14 * (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+    vertex_grid = std::make_shared<const PointGrid>(V, 0.0);
+    edge_grid = std::make_shared<const SegmentGrid>(V, tree.edges(), 0.0);
   }
 
   // P = d(p - c)/dp for the closest feature (header comment): the directions in which the
@@ -136,6 +140,8 @@ bool MeshShape::solid() const { return impl_->solid; }
 double MeshShape::band_m() const { return impl_->solid ? 0.0 : impl_->options.band_m; }
 bool MeshShape::flipped() const { return impl_->flipped; }
 const std::vector<std::string>& MeshShape::warnings() const { return impl_->warnings; }
+const std::shared_ptr<const PointGrid>& MeshShape::vertex_grid() const { return impl_->vertex_grid; }
+const std::shared_ptr<const SegmentGrid>& MeshShape::edge_grid() const { return impl_->edge_grid; }
 
 double MeshShape::distance_m(const Eigen::Vector3d& p) const {
   if (!p.allFinite()) return std::numeric_limits<double>::quiet_NaN();

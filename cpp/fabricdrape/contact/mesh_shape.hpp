@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "fabricdrape/collision/triangle_mesh_tree.hpp"
+#include "fabricdrape/contact/feature_grid.hpp"
 #include "fabricdrape/contact/sdf_sample.hpp"
 #include "fabricdrape/io/mesh_check.hpp"
 
@@ -82,6 +83,11 @@ class MeshShape {
   bool flipped() const;
   /// Human-readable notes on the mesh: shell mode and why, flip, degenerate faces.
   const std::vector<std::string>& warnings() const;
+  /// Grids of the mesh's vertices (tree().V()) and edges (tree().edges()) in the shape
+  /// frame, built once here for the body-vertex and body-edge barriers' broad phases
+  /// (feature_grid.hpp).
+  const std::shared_ptr<const PointGrid>& vertex_grid() const;
+  const std::shared_ptr<const SegmentGrid>& edge_grid() const;
 
   /// phi(p_S), m, at a point `p_S` (m) of the shape frame. NaN for a non-finite p_S (so that
   /// the contact barrier's value() sees an inadmissible state, as with the analytic shapes).

@@ -11,6 +11,7 @@
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/common/small_matrix.hpp"
 #include "fabricdrape/contact/distance2_barrier.hpp"
+#include "fabricdrape/contact/edge_mollifier.hpp"
 
 namespace fabricdrape {
 namespace {
@@ -18,20 +19,6 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string num(double x) { return format_number(x); }
-
-// The IPC edge-edge mollifier (Li et al. 2020, sec. 4.3): m(c) = (2 - c/eps) c/eps below eps,
-// 1 above; C1 at c = eps (m = 1, m' = 0).
-void mollifier(double c, double eps, double& m, double& m1, double& m2) {
-  if (c >= eps) {
-    m = 1.0;
-    m1 = m2 = 0.0;
-    return;
-  }
-  const double r = c / eps;
-  m = (2.0 - r) * r;
-  m1 = (2.0 - 2.0 * r) / eps;
-  m2 = -2.0 / (eps * eps);
-}
 
 }  // namespace
 
@@ -50,17 +37,7 @@ SelfContactBarrier::SelfContactBarrier(const ClothMesh& mesh, Eigen::VectorXd no
                : kappa_for_rest_gap(params_.dhat_m, params_.rest_gap_fraction,
                                     params_.gravity_m_s2) /
                      kSelfContactReferencePairWeight;
-  // Rest length of every edge from the rest corners of (one of) its triangles, for the
-  // mollifier's threshold.
-  rest_edge_length_m_ = Eigen::VectorXd::Zero(E_.rows());
-  const auto& R = mesh.rest_material_m();
-  const auto& TE = mesh.triangle_edges();
-  for (int f = 0; f < F_.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int i = (k + 1) % 3, j = (k + 2) % 3;
-      const double du = R(f, 2 * i) - R(f, 2 * j), dv = R(f, 2 * i + 1) - R(f, 2 * j + 1);
-      rest_edge_length_m_[TE(f, k)] = std::sqrt(du * du + dv * dv);
-    }
+  rest_edge_length_m_ = mesh.rest_edge_lengths_m();  // for the mollifier's threshold
 }
 
 void SelfContactBarrier::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) const {
@@ -261,12 +238,12 @@ bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>
     p.weight_kg = 0.25 * (mass_[p.nodes[0]] + mass_[p.nodes[1]] + mass_[p.nodes[2]] +
                           mass_[p.nodes[3]]);
     const double la = rest_edge_length_m_[ea], lb = rest_edge_length_m_[eb];
-    const double eps = 1e-3 * la * la * lb * lb;  // Li et al. 2020, sec. 4.3
+    const double eps = edge_edge_mollifier_threshold(la, lb);
     const double cval = edge_edge_cross_squarednorm(A0, A1, B0, B1p, (want_grad || want_hess)
                                                                          ? &gc : nullptr,
                                                     want_hess ? &Hc : nullptr);
-    double m, m1, m2;
-    mollifier(cval, eps, m, m1, m2);
+    const EdgeMollifier mo = edge_edge_mollifier(cval, eps);
+    const double m = mo.value, m1 = mo.d1, m2 = mo.d2;
     p.mollifier = m;
     if (want_grad || want_hess)
       edge_edge_distance2(A0, A1, B0, B1p, type, &gd2, want_hess ? &Hd2 : nullptr);

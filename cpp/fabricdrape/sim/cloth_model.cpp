@@ -45,6 +45,15 @@ double barrier_kappa_1_s2(double dhat_m, double rest_gap_fraction, double gravit
   return std::max(rest, impact);
 }
 
+// The obstacle's material velocity at each of `pts` (P x 3, world, m), m/s.
+Eigen::Matrix<double, Eigen::Dynamic, 3> point_velocities(
+    const PosedObstacle& obstacle, const Eigen::Matrix<double, Eigen::Dynamic, 3>& pts) {
+  Eigen::Matrix<double, Eigen::Dynamic, 3> vel(pts.rows(), 3);
+  for (Eigen::Index j = 0; j < pts.rows(); ++j)
+    vel.row(j) = obstacle.velocity_at(pts.row(j).transpose()).transpose();
+  return vel;
+}
+
 }  // namespace
 
 ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
@@ -144,7 +153,7 @@ bool ClothModel::obstacles_admissible(const Eigen::Ref<const Eigen::VectorXd>& x
   if (!x.allFinite()) return false;
   if (!barrier(obstacles).admissible(x)) return false;
   for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
-    if (!bv.barrier.admissible(x)) return false;
+    if (!bv.barrier.admissible(x) || !bv.edges.admissible(x)) return false;
   return true;
 }
 
@@ -164,9 +173,11 @@ bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
     const BodyVertexContact::Points start = to_world(
         contact_points_S(at_end[o].shape().geometry(), contact_point_spacing_m_), s0.pose());
     try {
-      if (bv.barrier.max_safe_fraction(x0, x1, &start) < 1.0) return false;
+      if (bv.barrier.max_safe_fraction(x0, x1, &start) < 1.0 ||
+          bv.edges.max_safe_fraction(x0, x1, &start) < 1.0)
+        return false;
     } catch (const SimulationError&) {
-      return false;  // x0 itself has a vertex within the thickness of a triangle
+      return false;  // x0 itself has a vertex (edge) within the thickness of a triangle (edge)
     }
   }
   return self_safe_fraction(x0, x1, cache) >= 1.0;
@@ -244,6 +255,7 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   for (BodyVertexBarrier& bv : body_vertex_barriers(obstacles)) {
     bv.barrier.candidates(x, cand);  // one broad phase for the barrier and its dissipation
     bv.barrier.add_gradient(x, cand, g);
+    bv.edges.add_gradient(x, g);  // conservative only (body_edge_contact.hpp, "Limits")
     bv.barrier.active_pairs(x, cand, pairs);
     body_vertex_damping(std::move(bv)).add_force(x, v, pairs, out);
   }
@@ -255,7 +267,7 @@ std::vector<BodyVertexContact::Points> ClothModel::body_vertex_reactions_N(
     const std::vector<PosedObstacle>& obstacles) const {
   std::vector<BodyVertexContact::Points> out(obstacles.size(), BodyVertexContact::Points(0, 3));
   for (BodyVertexBarrier& bv : body_vertex_barriers(obstacles)) {
-    BodyVertexContact::Points f = bv.barrier.point_forces_N(x);
+    BodyVertexContact::Points f = bv.barrier.point_forces_N(x) + bv.edges.point_forces_N(x);
     const size_t o = static_cast<size_t>(bv.obstacle);
     f += body_vertex_damping(std::move(bv)).point_forces_N(x, v);
     out[o] = std::move(f);
@@ -284,15 +296,30 @@ std::vector<ClothModel::BodyVertexBarrier> ClothModel::body_vertex_barriers(
   p.kappa_1_s2 = barrier_kappa_1_s2(p.dhat_m, contact_.rest_gap_fraction, contact_.gravity_m_s2,
                                     1.0, options_.contact_impact_speed_m_s);
   for (size_t o = 0; o < obstacles.size(); ++o) {
-    const BodyVertexContact::Points p_S =
-        contact_points_S(obstacles[o].shape().geometry(), contact_point_spacing_m_);
-    if (p_S.rows() == 0) continue;  // a smooth analytic shape
-    BodyVertexContact::Points pts = to_world(p_S, obstacles[o].pose());
-    BodyVertexContact::Points vel(pts.rows(), 3);
-    for (Eigen::Index j = 0; j < pts.rows(); ++j)
-      vel.row(j) = obstacles[o].velocity_at(pts.row(j).transpose()).transpose();
+    const ShapeGeometry& g = obstacles[o].shape().geometry();
+    const Pose& pose = obstacles[o].pose();
+    if (const auto* body = std::get_if<MeshShape>(&g)) {
+      // The grids were built once with the shape (feature_grid.hpp): no per-call build.
+      const TriangleMeshTree& tree = body->tree();
+      BodyVertexContact::Points pts = to_world(tree.V(), pose);
+      BodyEdgeContact edges =
+          options_.body_edge_contact
+              ? BodyEdgeContact(mesh_, masses_, pts, tree.edges(), body->edge_grid(), pose, p)
+              : BodyEdgeContact(mesh_, masses_, pts, Eigen::MatrixX2i(0, 2), p);
+      BodyVertexContact::Points vel = point_velocities(obstacles[o], pts);
+      out.push_back({static_cast<int>(o),
+                     BodyVertexContact(mesh_, masses_, std::move(pts), body->vertex_grid(), pose, p),
+                     std::move(edges), std::move(vel)});
+      continue;
+    }
+    ContactFeatures f_S = contact_features_S(g, contact_point_spacing_m_);
+    if (f_S.points.rows() == 0) continue;  // a smooth analytic shape
+    BodyVertexContact::Points pts = to_world(f_S.points, pose);
+    BodyVertexContact::Points vel = point_velocities(obstacles[o], pts);
+    if (!options_.body_edge_contact) f_S.edges.resize(0, 2);
+    BodyEdgeContact edges(mesh_, masses_, pts, std::move(f_S.edges), p);
     out.push_back({static_cast<int>(o), BodyVertexContact(mesh_, masses_, std::move(pts), p),
-                   std::move(vel)});
+                   std::move(edges), std::move(vel)});
   }
   return out;
 }
@@ -354,6 +381,7 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     for (size_t i = 0; i < bvs.size(); ++i) {
       bvs[i].barrier.candidates(x, cand);
       bvs[i].barrier.add_hessian(x, cand, H, psd);
+      bvs[i].edges.add_hessian(x, H, psd);  // an edge's two nodes share a triangle
       bvs[i].barrier.active_pairs(x, cand, bv_pairs[i]);
     }
   }
@@ -423,7 +451,7 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
   e.gravity_J = gravity_->value(x);
   e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
   for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
-    e.contact_J += bv.barrier.value(x);
+    e.contact_J += bv.barrier.value(x) + bv.edges.value(x);
   if (self_contact_) e.self_contact_J = sc ? self_contact_->value(x, *sc) : self_contact_->value(x);
   return e;
 }

@@ -15,6 +15,7 @@
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 #include "fabricdrape/contact/body_vertex_contact.hpp"
+#include "fabricdrape/contact/body_edge_contact.hpp"
 #include "fabricdrape/contact/body_vertex_damping.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
 #include "fabricdrape/contact/contact_damping.hpp"
@@ -105,6 +106,13 @@ struct ClothModelOptions {
   /// body, and a body feature narrower than a cloth triangle (a shoulder under 6 cm edges)
   /// pokes through between them. On by default.
   bool body_vertex_contact = true;
+  /// With body_vertex_contact: also the EDGES of those obstacles (a mesh's edges, the chords
+  /// between a rim's or box edge's samples) against the cloth's edges
+  /// (contact/body_edge_contact.hpp), with the same offset, support and kappa, in the
+  /// forces, Jacobians, energies, reactions, admissible() and the CCD. Without it a body edge
+  /// can cross a cloth edge with every node and vertex outside (the default shawl had 21
+  /// intersecting body/cloth triangle pairs at 2 s). On by default.
+  bool body_edge_contact = true;
 };
 
 /// Support of the body-vertex barrier as a fraction of the obstacle barrier's dhat (see
@@ -166,6 +174,9 @@ class ClothModel {
   struct BodyVertexBarrier {
     int obstacle;
     BodyVertexContact barrier;
+    /// The same obstacle's edges against the cloth's edges (no edges without
+    /// options().body_edge_contact).
+    BodyEdgeContact edges;
     /// Velocity of each of the barrier's points (the obstacle's material velocity at the
     /// vertex), P x 3, m/s: for the pairs' damping and friction (BodyVertexDamping).
     BodyVertexContact::Points point_velocity_W_m_s;
@@ -245,9 +256,10 @@ class ClothModel {
 
   /// Per obstacle, the force the cloth exerts on each of its contact points (a mesh body's
   /// vertices, in order; a Cylinder's or Box's edge samples, contact_points.hpp) through the
-  /// body-vertex pairs (barrier + normal damping + friction; P x 3, N, the reaction of the
-  /// pairs' force on the nodes), and a 0 x 3 matrix for smooth shapes or without
-  /// body-vertex contact. Requires admissible(x).
+  /// body-vertex pairs (barrier + normal damping + friction) and the body-edge pairs
+  /// (barrier, on each edge's two end points) (P x 3, N, the reaction of the pairs' force
+  /// on the nodes), and a 0 x 3 matrix for smooth shapes or without body-vertex contact.
+  /// Requires admissible(x).
   std::vector<BodyVertexContact::Points> body_vertex_reactions_N(
       const Eigen::Ref<const Eigen::VectorXd>& x_m, const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
       const std::vector<PosedObstacle>& obstacles) const;

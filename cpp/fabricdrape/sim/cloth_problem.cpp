@@ -295,6 +295,16 @@ std::vector<double> ClothProblem::contact_stiffness(const SimTK::State& s) const
         k[static_cast<size_t>(cloth.model().mesh().triangles()(p.triangle, c)) * obst.size() +
           static_cast<size_t>(bv.obstacle)] += kp;
     }
+    // Body edges on cloth edges: kappa w m b''(gap), shared by the edge's two nodes.
+    std::vector<BodyEdgePair> edge_pairs;
+    bv.edges.active_pairs(x, edge_pairs);
+    for (const BodyEdgePair& p : edge_pairs) {
+      const double kp = bv.edges.kappa_1_s2() * p.weight_kg * p.mollifier *
+                        ipc_barrier_d2(p.gap_m, bv.edges.dhat_m()) / 2.0;
+      for (int c = 0; c < 2; ++c)
+        k[static_cast<size_t>(cloth.model().mesh().edges()(p.cloth_edge, c)) * obst.size() +
+          static_cast<size_t>(bv.obstacle)] += kp;
+    }
   }
   return k;
 }

@@ -67,6 +67,30 @@ void Drape::check_body_start(const std::vector<PosedObstacle>& obstacles,
           "the cloth must start clear of every body (a body through a cloth triangle stays "
           "through it)");
   }
+  // Sharp edges of analytic obstacles (a table rim between nodes): their chords, as the
+  // body-edge barrier sees them.
+  for (const ClothModel::BodyVertexBarrier& bv : scene_.model().body_vertex_barriers(obstacles)) {
+    const size_t k = static_cast<size_t>(bv.obstacle);
+    // Within the offset without crossing: the pair barriers are infinite there.
+    if (!bv.barrier.admissible(x0) || !bv.edges.admissible(x0))
+      v.add("obstacle " + std::to_string(k) + " (" + obstacles[k].shape().kind() + ")",
+            "body vertex gap " + format_number(bv.barrier.min_gap_m(x0), 4) + " m, body edge gap " +
+                format_number(bv.edges.min_gap_m(x0), 4) + " m",
+            "every body vertex and edge must start farther from the cloth than the contact "
+            "offset " + format_number(bv.barrier.thickness_m(), 3) + " m");
+    if (std::holds_alternative<MeshShape>(obstacles[k].shape().geometry())) continue;
+    const auto pairs = segment_cloth_intersections(bv.edges.points_W_m(), bv.edges.body_edges(),
+                                                   V, mesh.triangles());
+    if (pairs.empty()) continue;
+    const auto [q, f] = pairs.front();
+    v.add("cloth triangle " + std::to_string(f) + " (centroid " +
+              centroid_text(V, mesh.triangles(), f) + ")",
+          "is crossed by a sharp edge of obstacle " + std::to_string(k) + " (" +
+              obstacles[k].shape().kind() + "; chord " + std::to_string(q) + ", " +
+              std::to_string(pairs.size()) + " crossing chord-triangle pairs)",
+          "the cloth must start clear of every body (an edge through a cloth triangle stays "
+          "through it)");
+  }
   v.throw_if_any();
 }
 

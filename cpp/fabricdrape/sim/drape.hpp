@@ -53,11 +53,12 @@ struct DrapeOptions {
   /// blended norms): 3 of 10 runs stalled without the guard, none with 1e-2 (docs/engine.md,
   /// "Energy guard").
   double energy_growth_limit = 1e-2;
-  /// Refuse a start at which a mesh body crosses the cloth's triangles (Drape's
-  /// constructor). Off for a run that continues a drape (the settling phase of a to-rest
-  /// run): a draped state can hold body-edge against cloth-edge crossings, which no contact
-  /// term prevents (contact/contact_points.hpp, "Limit"); measured on the default shawl at
-  /// 2 s: 21 crossing triangle pairs.
+  /// Refuse a start at which a mesh body crosses the cloth's triangles, or a sharp edge of
+  /// a Cylinder or Box (its chords, contact/contact_points.hpp) passes through one (Drape's
+  /// constructor). Off for a run that continues a drape the engine produced (the settling
+  /// phase of a to-rest run), which its own contact and CCD kept as it was; with
+  /// ClothModelOptions::body_edge_contact off such a state can hold body-edge crossings
+  /// (the default shawl had 21 crossing triangle pairs at 2 s without the edge pairs).
   bool check_body_start = true;
 };
 
@@ -124,7 +125,8 @@ class Drape {
   // Throws InvalidInput when the start x0 (3 #V, m) crosses itself or is within the
   // self-contact thickness somewhere.
   void check_self_start(const SelfContactBarrier& self, const Eigen::VectorXd& x0) const;
-  // Throws InvalidInput when a mesh obstacle's triangles cross the cloth's at x0 (3 #V, m).
+  // Throws InvalidInput when a mesh obstacle's triangles cross the cloth's at x0 (3 #V, m),
+  // or an analytic obstacle's sharp edge passes through a cloth triangle.
   void check_body_start(const std::vector<PosedObstacle>& obstacles,
                         const Eigen::VectorXd& x0) const;
 

@@ -55,3 +55,28 @@ TEST(BodyClothIntersection, BadInputIsRefusedNamingTheField) {
   nan(1, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(body_cloth_intersections(fin(-0.1, 0.1), kOne, nan, kOne), InvalidInput);
 }
+
+TEST(SegmentClothIntersection, ASegmentThroughTheInteriorIsFoundAndOneBesideIsNot) {
+  // Vertical segments at (0.25, 0.25) through the cloth (found), at (0.8, 0.8) beside the
+  // triangle (its hypotenuse is x + z = 1: none), ending 1 mm below the cloth (none),
+  // ending on it (touching counts), and of zero length on the cloth (skipped).
+  Eigen::MatrixX3d P(9, 3);
+  P << 0.25, -0.1, 0.25,  0.25, 0.1, 0.25,
+       0.8, -0.1, 0.8,    0.8, 0.1, 0.8,
+       0.25, -0.1, 0.25,  0.25, -0.001, 0.25,
+       0.25, 0.0, 0.25,   0.3, 0.0, 0.3,  0.2, 0.0, 0.2;
+  Eigen::MatrixX2i E(5, 2);
+  E << 0, 1,  2, 3,  4, 5,  4, 6,  8, 8;
+  const auto hit = segment_cloth_intersections(P, E, cloth_at(0.0), kOne);
+  ASSERT_EQ(hit.size(), 2u);
+  EXPECT_EQ(hit[0], std::make_pair(0, 0));
+  EXPECT_EQ(hit[1], std::make_pair(3, 0));
+  Eigen::MatrixX2i bad = E;
+  bad(1, 1) = 9;
+  try {
+    segment_cloth_intersections(P, bad, cloth_at(0.0), kOne);
+    FAIL() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("E(1, 1)"), std::string::npos) << e.what();
+  }
+}

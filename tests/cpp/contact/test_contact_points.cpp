@@ -98,3 +98,71 @@ TEST(ContactPoints, SmoothShapesHaveNoneAndBadSpacingIsRefused) {
     }
   }
 }
+
+namespace {
+
+// Checks that `edges` index rows of P, have positive length at most `spacing` (1e-12
+// slack) and lie on the shape's edge set as judged by `on_edge` at 11 points each; returns
+// their total length, m.
+template <class OnEdge>
+double check_chords(const Points& P, const Eigen::MatrixX2i& edges, double spacing, OnEdge on_edge) {
+  double total = 0.0;
+  for (Eigen::Index q = 0; q < edges.rows(); ++q) {
+    EXPECT_GE(edges(q, 0), 0);
+    EXPECT_LT(edges(q, 1), P.rows());
+    const Eigen::Vector3d a = P.row(edges(q, 0)).transpose(), b = P.row(edges(q, 1)).transpose();
+    const double L = (b - a).norm();
+    EXPECT_GT(L, 0.0) << "edge " << q;
+    EXPECT_LE(L, spacing * (1 + 1e-12)) << "edge " << q;
+    total += L;
+    for (int k = 0; k <= 10; ++k) EXPECT_TRUE(on_edge(a + (b - a) * (k / 10.0))) << "edge " << q;
+  }
+  return total;
+}
+
+}  // namespace
+
+TEST(ContactPoints, CylinderRimChordsCloseEachRim) {
+  // Each rim is a closed polygon of its samples: every sample is the end of exactly two
+  // chords, every chord lies in a rim plane inside the rim circle (a chord sags inwards by
+  // at most r (1 - cos(pi / n))), and the perimeter is that of a regular n-gon.
+  const Cylinder c{0.4, 0.01};
+  const double spacing = 0.007;
+  const ContactFeatures f = contact_features_S(c, spacing);
+  ASSERT_EQ(f.points.rows(), contact_points_S(c, spacing).rows());
+  ASSERT_EQ(f.edges.rows(), f.points.rows());
+  const int n = static_cast<int>(f.points.rows() / 2);
+  const double sag = c.radius_m * (1 - std::cos(M_PI / n));
+  const double total = check_chords(f.points, f.edges, spacing, [&](const Eigen::Vector3d& p) {
+    const double r = std::hypot(p.x(), p.z());
+    return std::abs(std::abs(p.y()) - c.half_height_m) < 1e-12 && r <= c.radius_m + 1e-12 &&
+           r >= c.radius_m - sag - 1e-12;
+  });
+  EXPECT_NEAR(total, 2 * 2 * n * c.radius_m * std::sin(M_PI / n), 1e-12);
+  std::vector<int> uses(static_cast<size_t>(f.points.rows()), 0);
+  for (Eigen::Index q = 0; q < f.edges.rows(); ++q) ++uses[f.edges(q, 0)], ++uses[f.edges(q, 1)];
+  for (int u : uses) EXPECT_EQ(u, 2);
+}
+
+TEST(ContactPoints, BoxEdgeChainsJoinTheCorners) {
+  // The 12 edges are chains of chords from corner to corner: the chords lie on the box's
+  // edges, their total length is the sum of the 12 edge lengths, the 8 corners (rows 0-7,
+  // signs 4 bx + 2 by + bz) end 3 chords each and every other sample 2.
+  const Box b{Eigen::Vector3d(0.5, 0.02, 0.3)};
+  const double spacing = 0.01;
+  const ContactFeatures f = contact_features_S(b, spacing);
+  const Eigen::Vector3d h = b.half_extents_m;
+  for (int k = 0; k < 8; ++k)
+    EXPECT_EQ(f.points.row(k), Eigen::RowVector3d((k & 4 ? 1 : -1) * h.x(), (k & 2 ? 1 : -1) * h.y(),
+                                                  (k & 1 ? 1 : -1) * h.z()));
+  const double total = check_chords(f.points, f.edges, spacing, [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d q = p.cwiseAbs() - h;
+    int at = 0;
+    for (int d = 0; d < 3; ++d) at += std::abs(q(d)) < 1e-12;
+    return q.maxCoeff() <= 1e-12 && at >= 2;
+  });
+  EXPECT_NEAR(total, 8 * h.sum(), 1e-12);
+  std::vector<int> uses(static_cast<size_t>(f.points.rows()), 0);
+  for (Eigen::Index q = 0; q < f.edges.rows(); ++q) ++uses[f.edges(q, 0)], ++uses[f.edges(q, 1)];
+  for (size_t k = 0; k < uses.size(); ++k) EXPECT_EQ(uses[k], k < 8 ? 3 : 2) << "point " << k;
+}

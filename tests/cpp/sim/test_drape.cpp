@@ -285,3 +285,29 @@ TEST(Drape, StartWithABodyThroughAClothTriangleIsRefused) {
   clear.add_fixed_obstacle(spike(kSpikeApex.x(), kSpikeApex.z(), 0.02, kSpikeHeight_m), at(0, 0, 0));
   EXPECT_NO_THROW(Drape{clear});
 }
+
+// A start with a small box standing through the plane of a coarse cloth (3 x 3 nodes,
+// 20 cm edges) inside one quad, every node outside the box: its four vertical edges pass
+// through cloth triangles. The node check passes; the start check finds the edges' chords
+// through the triangles (segment_cloth_intersections) and refuses, naming the triangle and
+// the obstacle. The same cloth 2 cm above the box starts.
+TEST(Drape, StartWithABoxEdgeThroughAClothTriangleIsRefused) {
+  ClothModelOptions o;
+  o.self_collision = false;
+  auto model = std::make_shared<ClothModel>(make_rectangle(0.4, 0.4, 3, 3),
+                                            std::vector<Fabric>{cotton_rayon()}, o);
+  const Box box{Eigen::Vector3d(0.03, 0.03, 0.03)};
+  Scene scene(model, flat(*model, 0.0));
+  scene.add_fixed_obstacle(box, at(-0.1, 0.0, -0.1));
+  try {
+    Drape drape(scene);
+    FAIL() << "expected InvalidInput";
+  } catch (const InvalidInput& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("cloth triangle"), std::string::npos) << w;
+    EXPECT_NE(w.find("sharp edge of obstacle 0 (box"), std::string::npos) << w;
+  }
+  Scene clear(model, flat(*model, 0.05));
+  clear.add_fixed_obstacle(box, at(-0.1, 0.0, -0.1));
+  EXPECT_NO_THROW(Drape{clear});
+}
