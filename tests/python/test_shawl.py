@@ -235,7 +235,10 @@ def test_shawl_bad_mannequin_is_one_clear_line(tmp_path):
 
 @pytest.mark.nightly
 def test_default_shawl_to_rest(tmp_path):
-    """The default shawl (silk, 21 x 21, size 38 body) to rest. Measured on the 2-core
+    """The default shawl (silk, 21 x 21, size 38 body) to rest. Measured 2026-12-18 with the
+    damped body-edge pairs (another job on the other core): at rest at 3.5 s simulated,
+    5,430 steps, 349 s wall, 0 body/cloth crossings, contact force 1.000004 x the weight,
+    pressure 0.957 x the weight. Measured on the 2-core
     machine (2026-12-14, settling with the per-node error norm, another run on the other
     core): at rest at 4.68 s simulated (settling from 2 s), 8,246 steps, 406 s wall;
     max_penetration_m 0, self_intersections 0; contact force 0.99997 x the weight (residual

@@ -1,5 +1,8 @@
 #include "fabricdrape/collision/primitive_distance.hpp"
 
+#include <algorithm>
+#include <array>
+
 #include <Eigen/Geometry>
 
 #include "fabricdrape/collision/point_triangle.hpp"
@@ -296,6 +299,29 @@ double edge_edge_cross_squarednorm(const Vector3d& ea0, const Vector3d& ea1, con
     scatter<2>(plus, minus, g, H, grad, hess);
   }
   return n.squaredNorm();
+}
+
+std::array<double, 2> segment_closest_parameters(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                                 const Eigen::Vector3d& q0, const Eigen::Vector3d& q1) {
+  const Eigen::Vector3d d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const double tiny = 1e-300;
+  double s = 0.0, t = 0.0;
+  if (a <= tiny && e <= tiny) return {0.0, 0.0};
+  if (a <= tiny) return {0.0, std::clamp(f / e, 0.0, 1.0)};
+  const double c = d1.dot(r);
+  if (e <= tiny) return {std::clamp(-c / a, 0.0, 1.0), 0.0};
+  const double b = d1.dot(d2), denom = a * e - b * b;
+  s = denom > 0.0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+  t = (b * s + f) / e;
+  if (t < 0.0) {
+    t = 0.0;
+    s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1.0) {
+    t = 1.0;
+    s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+  return {s, t};
 }
 
 }  // namespace fabricdrape

@@ -43,6 +43,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 
 namespace fabricdrape {
 
@@ -106,5 +107,11 @@ double edge_edge_distance2(const Eigen::Vector3d& ea0, const Eigen::Vector3d& ea
 double edge_edge_cross_squarednorm(const Eigen::Vector3d& ea0, const Eigen::Vector3d& ea1,
                                    const Eigen::Vector3d& eb0, const Eigen::Vector3d& eb1,
                                    Vector12d* grad = nullptr, Matrix12d* hess = nullptr);
+
+/// Closest points of segments p0-p1 and q0-q1: parameters (s, t) in [0, 1]^2 of
+/// p0 + s (p1 - p0) and q0 + t (q1 - q0) (Ericson 2005, "Real-Time Collision Detection",
+/// sec. 5.1.9, ClosestPtSegmentSegment). Parallel segments get one of the closest pairs.
+std::array<double, 2> segment_closest_parameters(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                                 const Eigen::Vector3d& q0, const Eigen::Vector3d& q1);
 
 }  // namespace fabricdrape

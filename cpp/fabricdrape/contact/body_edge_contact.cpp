@@ -298,6 +298,13 @@ void BodyEdgeContact::active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
                                    std::vector<BodyEdgePair>& out) const {
   BodyEdgeCandidates c;
   candidates(x, c);
+  active_pairs(x, c, out);
+}
+
+void BodyEdgeContact::active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                   const BodyEdgeCandidates& c,
+                                   std::vector<BodyEdgePair>& out) const {
+  check_size(x);
   out.clear();
   for_each_active(x, c, false, false, true,
                   [&](const BodyEdgePair& p, double, const Vector12d&, const Matrix12d&) {

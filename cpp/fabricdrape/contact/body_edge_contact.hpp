@@ -33,9 +33,8 @@
 // |q|); as d and c depend on differences of positions only, it is exactly minus the force
 // on the cloth nodes (Newton's third law).
 //
-// Limits. This term is conservative: the normal damping and friction of body contact act
-// through the node and vertex pairs (contact_damping.hpp, body_vertex_damping.hpp), not
-// through edge pairs. Admissibility is "every pair gap > 0", so states must be reached by
+// Limits. This term is conservative; its pairs' normal damping and friction are
+// body_edge_damping.hpp. Admissibility is "every pair gap > 0", so states must be reached by
 // CCD (max_safe_fraction) to stay intersection-free.
 #pragma once
 
@@ -132,6 +131,9 @@ class BodyEdgeContact : public EnergyTerm {
                            const Points* points_at_start_W_m = nullptr) const;
   /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).
   void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
+                    std::vector<BodyEdgePair>& out) const;
+  /// As above with candidates from candidates() at this x.
+  void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x, const BodyEdgeCandidates& c,
                     std::vector<BodyEdgePair>& out) const;
   /// True when x is finite and every (body edge, cloth edge) pair has gap > 0.
   bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const;

@@ -19,15 +19,7 @@ BodyVertexDamping::BodyVertexDamping(BodyVertexContact barrier, Points point_vel
     : barrier_(std::move(barrier)), vp_(std::move(point_velocity)), c_(damping_1_s),
       friction_(friction) {
   ViolationList vl("BodyVertexDamping");
-  if (vp_.rows() != 0 && vp_.rows() != barrier_.num_points())
-    vl.add("point_velocity_W_m_s", std::to_string(vp_.rows()) + " rows",
-           "must have one row per body point (" + std::to_string(barrier_.num_points()) +
-               ") or none (points at rest)");
-  else if (!vp_.allFinite())
-    vl.add("point_velocity_W_m_s", "a non-finite entry", "every velocity must be finite (m/s)");
-  vl.require_non_negative("damping_1_s", c_, "1/s");
-  vl.require_non_negative("friction.mu", friction_.mu, "");
-  vl.require_positive("friction.eps_v_m_s", friction_.eps_v_m_s, "m/s");
+  check_body_dissipation_inputs(vl, vp_, barrier_.num_points(), c_, friction_);
   vl.throw_if_any();
 }
 

@@ -25,4 +25,18 @@ PairDissipation pair_dissipation(const Eigen::Vector3d& u, const Eigen::Vector3d
   return out;
 }
 
+void check_body_dissipation_inputs(ViolationList& vl,
+                                   const Eigen::Matrix<double, Eigen::Dynamic, 3>& vp,
+                                   int num_points, double c, const FrictionParameters& friction) {
+  if (vp.rows() != 0 && vp.rows() != num_points)
+    vl.add("point_velocity_W_m_s", std::to_string(vp.rows()) + " rows",
+           "must have one row per body point (" + std::to_string(num_points) +
+               ") or none (points at rest)");
+  else if (!vp.allFinite())
+    vl.add("point_velocity_W_m_s", "a non-finite entry", "every velocity must be finite (m/s)");
+  vl.require_non_negative("damping_1_s", c, "1/s");
+  vl.require_non_negative("friction.mu", friction.mu, "");
+  vl.require_positive("friction.eps_v_m_s", friction.eps_v_m_s, "m/s");
+}
+
 }  // namespace fabricdrape

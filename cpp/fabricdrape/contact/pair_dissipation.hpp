@@ -12,6 +12,9 @@
 
 #include <Eigen/Core>
 
+#include "fabricdrape/common/error.hpp"
+#include "fabricdrape/contact/friction.hpp"
+
 namespace fabricdrape {
 
 struct PairDissipation {
@@ -25,5 +28,14 @@ struct PairDissipation {
 /// mollifier speed, > 0. `want_jacobian`: also fill dforce_du.
 PairDissipation pair_dissipation(const Eigen::Vector3d& u, const Eigen::Vector3d& n, double cw,
                                  double mu_N, double eps_v_m_s, bool want_jacobian);
+
+/// Adds to `vl` the violations among a body-pair dissipation's inputs: the body points'
+/// velocities (P x 3, m/s: one row per point or none, finite; "point_velocity_W_m_s"), c
+/// ("damping_1_s", 1/s, >= 0), mu ("friction.mu", >= 0) and eps_v ("friction.eps_v_m_s",
+/// m/s, > 0). Shared by BodyVertexDamping and BodyEdgeDamping.
+void check_body_dissipation_inputs(ViolationList& vl,
+                                   const Eigen::Matrix<double, Eigen::Dynamic, 3>& point_velocity,
+                                   int num_points, double damping_1_s,
+                                   const FrictionParameters& friction);
 
 }  // namespace fabricdrape

@@ -127,6 +127,22 @@ void project_to_psd(MembraneEnergy::ElementHessian& H) {
   H.noalias() = (V * lambda.asDiagonal()).lazyProduct(V.transpose());
 }
 
+// The stress of the Newton form's geometric stiffness: S itself, or with `tensile_only` its
+// tensile part V max(Lambda, 0) V^T (2 x 2 eigendecomposition in closed form), which makes the
+// element Hessian PSD (material part PSD, geometric part A0 (G S+ G^T) (x) I3 PSD) without
+// the 6 x 6 eigendecomposition of project_to_psd. Dropping the compressive geometric
+// stiffness of a buckling membrane in the Newton matrix is Choi & Ko 2002 ("Stable but
+// responsive cloth", ACM TOG 21(3), sec. 4)'s remedy for the same indefiniteness.
+Eigen::Matrix2d newton_stress(const Eigen::Vector3d& s, bool tensile_only) {
+  const Eigen::Matrix2d S = stress_tensor(s);
+  if (!tensile_only || (s(0) >= 0.0 && s(1) >= 0.0 && s(0) * s(1) >= s(2) * s(2))) return S;
+  const double m = 0.5 * (s(0) + s(1)), r = std::hypot(0.5 * (s(0) - s(1)), s(2));
+  const double l1 = m + r, l2 = m - r;  // eigenvalues; l2 < 0 here
+  if (!(l1 > 0.0)) return Eigen::Matrix2d::Zero();
+  // S - l2 I = (l1 - l2) u1 u1^T, so l1 u1 u1^T = l1 / (l1 - l2) (S - l2 I); l1 - l2 = 2 r > 0.
+  return (l1 / (2.0 * r)) * (S - l2 * Eigen::Matrix2d::Identity());
+}
+
 }  // namespace
 
 MembraneEnergy::MembraneEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d> C)
@@ -208,6 +224,12 @@ MembraneEnergy::ElementHessian MembraneEnergy::element_hessian(
   return element_hessian_unchecked(x, f, project_psd);
 }
 
+MembraneEnergy::ElementHessian MembraneEnergy::element_newton_hessian(
+    const Eigen::Ref<const Eigen::VectorXd>& x, int f) const {
+  check_element(x, f);
+  return element_hessian_unchecked(x, f, false, true);
+}
+
 double MembraneEnergy::element_value_unchecked(const Eigen::Ref<const Eigen::VectorXd>& x,
                                                int f) const {
   const Kinematics k = kinematics(x.data(), tris_(f, 0), tris_(f, 1), tris_(f, 2), dm_inv_[f]);
@@ -244,7 +266,7 @@ void MembraneEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
 }
 
 MembraneEnergy::ElementHessian MembraneEnergy::element_hessian_unchecked(
-    const Eigen::Ref<const Eigen::VectorXd>& x, int f, bool project_psd) const {
+    const Eigen::Ref<const Eigen::VectorXd>& x, int f, bool project_psd, bool tensile_stress) const {
   const Kinematics k = kinematics(x.data(), tris_(f, 0), tris_(f, 1), tris_(f, 2), dm_inv_[f]);
   const Eigen::Matrix3d& C = C_[panel_[f]];
   const Eigen::Vector3d s = C * k.e;
@@ -253,7 +275,7 @@ MembraneEnergy::ElementHessian MembraneEnergy::element_hessian_unchecked(
   const double A0 = area_(f);
   ElementHessian H;
   H.noalias() = B.transpose().lazyProduct((A0 * C) * B);
-  const Eigen::Matrix3d Kg = A0 * G * stress_tensor(s) * G.transpose();
+  const Eigen::Matrix3d Kg = A0 * G * newton_stress(s, tensile_stress) * G.transpose();
   for (int n = 0; n < 3; ++n)
     for (int m = 0; m < 3; ++m) H.block<3, 3>(3 * n, 3 * m).diagonal().array() += Kg(n, m);
   // S PSD => H PSD (see the derivation above): skip the eigendecomposition.
@@ -266,15 +288,25 @@ void MembraneEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Tri
                                  bool project_psd) const {
   check_positions(x);
   hess.reserve(hess.size() + 81 * static_cast<size_t>(num_triangles()));
-  for (int f = 0; f < num_triangles(); ++f) {
-    const ElementHessian H = element_hessian_unchecked(x, f, project_psd);
-    int dof[9];
-    for (int n = 0; n < 3; ++n)
-      for (int i = 0; i < 3; ++i) dof[3 * n + i] = 3 * tris_(f, n) + i;
-    // All 81 entries, zeros included, so the sparsity pattern does not depend on the state.
-    for (int j = 0; j < 9; ++j)
-      for (int i = 0; i < 9; ++i) hess.emplace_back(dof[i], dof[j], H(i, j));
-  }
+  for (int f = 0; f < num_triangles(); ++f)
+    append_element(f, element_hessian_unchecked(x, f, project_psd), hess);
+}
+
+void MembraneEnergy::add_newton_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                        Triplets& hess) const {
+  check_positions(x);
+  hess.reserve(hess.size() + 81 * static_cast<size_t>(num_triangles()));
+  for (int f = 0; f < num_triangles(); ++f)
+    append_element(f, element_hessian_unchecked(x, f, false, true), hess);
+}
+
+void MembraneEnergy::append_element(int f, const ElementHessian& H, Triplets& hess) const {
+  int dof[9];
+  for (int n = 0; n < 3; ++n)
+    for (int i = 0; i < 3; ++i) dof[3 * n + i] = 3 * tris_(f, n) + i;
+  // All 81 entries, zeros included, so the sparsity pattern does not depend on the state.
+  for (int j = 0; j < 9; ++j)
+    for (int i = 0; i < 9; ++i) hess.emplace_back(dof[i], dof[j], H(i, j));
 }
 
 // Strain-rate damping (Baraff & Witkin 1998, sec. 4.5: d = -k_d dC/dx dC/dt with the strain
@@ -373,11 +405,9 @@ void MembraneEnergy::element_newton_jacobians(const double* x, const double* v, 
   const Eigen::Vector3d s = C * k.e;
   const ElementHessian BtCB = B.transpose().lazyProduct(CB);  // coefficient-based: see project_to_psd
   H.noalias() = A0 * BtCB;
-  const Eigen::Matrix3d Kg = A0 * G * stress_tensor(s) * G.transpose();
+  const Eigen::Matrix3d Kg = A0 * G * newton_stress(s, project_psd) * G.transpose();
   for (int n = 0; n < 3; ++n)
     for (int m = 0; m < 3; ++m) H.block<3, 3>(3 * n, 3 * m).diagonal().array() += Kg(n, m);
-  if (project_psd && !(s(0) >= 0.0 && s(1) >= 0.0 && s(0) * s(1) >= s(2) * s(2)))
-    project_to_psd(H);
   // Strain-rate damping: dF_d/dv, then dF_d/dx.
   const double scale = -beta_s * A0;
   Dv.noalias() = scale * BtCB;

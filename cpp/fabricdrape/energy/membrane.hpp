@@ -72,6 +72,21 @@ class MembraneEnergy : public EnergyTerm {
   ElementHessian element_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, int f,
                                  bool project_psd) const;
 
+  /// The Newton matrix's form of the Hessian (N/m), PSD without an eigendecomposition: the
+  /// material part A0 B^T C B plus the geometric part with the stress S replaced by its
+  /// tensile part S+ = V max(Lambda, 0) V^T, i.e. the exact Hessian minus
+  /// A0 (G (S - S+) G^T) (x) I3. Equal to the exact Hessian on a triangle whose stress is
+  /// PSD (stretched both ways). Dropping the compressive geometric stiffness of a buckling
+  /// membrane is Choi & Ko 2002 ("Stable but responsive cloth", ACM TOG 21(3), sec. 4).
+  /// Measured on Example 1 without self-collision (50 x 50, 2 s, side by side on the
+  /// 2-core machine): 11.5 s in Jacobians against 23.5 s with the nearest-PSD projection
+  /// of add_hessian, 1,709 steps against 1,758, 56 s against 66 s wall. Checks as
+  /// element_value.
+  ElementHessian element_newton_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const;
+  /// element_newton_hessian of every triangle, appended as add_hessian does (81 triplets per
+  /// triangle).
+  void add_newton_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess) const;
+
   /// Green strains and principal strains of every triangle at positions x (3*#V, m).
   MembraneStrains strains(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
@@ -93,10 +108,12 @@ class MembraneEnergy : public EnergyTerm {
 
   /// The three Jacobians of triangle `f` the Newton matrix needs, computed together: they
   /// share the kinematics (F, B = de/dx, G), which the separate calls above recompute three
-  /// times. `H`: the elastic Hessian as element_hessian(x, f, project_psd) (N/m); `Dv`: the
+  /// times. `H`: the elastic Hessian as element_newton_hessian(x, f) when `project_psd`,
+  /// else element_hessian(x, f, false) (N/m); `Dv`: the
   /// strain-rate damping's velocity Jacobian -beta A0 B^T C_G B (N s/m); `Dx` (skipped when
   /// null): its position Jacobian at velocities v (N/m), each 9 x 9 in the dof order of
-  /// ElementHessian. Values equal those of add_hessian / add_strain_rate_damping_jacobian(_x)
+  /// ElementHessian. Values equal those of add_newton_hessian (add_hessian without
+  /// `project_psd`) / add_strain_rate_damping_jacobian(_x)
   /// (tested). No checks (hot loop): x and v must be 3 #V and finite, 0 <= f < num_triangles().
   void element_newton_jacobians(const double* x, const double* v, int f, double beta_s,
                                 bool project_psd, ElementHessian& H, ElementHessian& Dv,
@@ -116,8 +133,10 @@ class MembraneEnergy : public EnergyTerm {
   void check_positions(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   void check_element(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const;
   double element_value_unchecked(const Eigen::Ref<const Eigen::VectorXd>& x, int f) const;
+  // `tensile_stress`: the Newton form (element_newton_hessian) instead of the exact one.
   ElementHessian element_hessian_unchecked(const Eigen::Ref<const Eigen::VectorXd>& x, int f,
-                                           bool project_psd) const;
+                                           bool project_psd, bool tensile_stress = false) const;
+  void append_element(int f, const ElementHessian& H, Triplets& hess) const;
 
   int num_nodes_;
   Eigen::MatrixX3i tris_;                 // #F x 3 node indices

@@ -62,16 +62,86 @@ bool ReducedSystem::needs_analysis(Solver s) const {
 
 void ReducedSystem::mark_analysed(Solver s) { analysed_id_[static_cast<int>(s)] = pattern_id_; }
 
-bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, double a,
-                              double b, bool symmetric, IntegratorStats& stats) {
-  const auto t0 = Clock::now();
+namespace {
+
+using Index = SparseMatrixD::StorageIndex;
+
+bool same_pattern(const SparseMatrixD& S, const std::vector<Index>& outer,
+                  const std::vector<Index>& inner) {
+  const Index n = static_cast<Index>(S.outerSize());
+  return S.isCompressed() && outer.size() == static_cast<size_t>(n) + 1 &&
+         inner.size() == static_cast<size_t>(S.nonZeros()) &&
+         std::equal(outer.begin(), outer.end(), S.outerIndexPtr()) &&
+         std::equal(inner.begin(), inner.end(), S.innerIndexPtr());
+}
+
+// The position in A (compressed) of every stored entry of S, whose pattern A's contains.
+std::vector<int> positions_in(const SparseMatrixD& A, const SparseMatrixD& S) {
+  std::vector<int> at(static_cast<size_t>(S.nonZeros()));
+  size_t k = 0;
+  for (Index j = 0; j < S.outerSize(); ++j) {
+    const Index* lo = A.innerIndexPtr() + A.outerIndexPtr()[j];
+    const Index* hi = A.innerIndexPtr() + A.outerIndexPtr()[j + 1];
+    for (SparseMatrixD::InnerIterator it(S, j); it; ++it, ++k)
+      at[k] = static_cast<int>(std::lower_bound(lo, hi, static_cast<Index>(it.index())) -
+                               A.innerIndexPtr());
+  }
+  return at;
+}
+
+}  // namespace
+
+void ReducedSystem::assemble(const SparseMatrixD& K, const SparseMatrixD& C, double a, double b) {
+  const bool has_c = C.nonZeros() > 0;
+  const bool repeated = patterns_seen_ && same_pattern(K, k_outer_, k_inner_) &&
+                        (has_c ? same_pattern(C, c_outer_, c_inner_) : c_outer_.empty());
+  if (repeated && !maps_valid_) {
+    // The second call with these patterns: A_ has their union (from the first), so the maps
+    // pay off from here on. Built lazily because with self-contact pairs the pattern can
+    // change at every call, and then the maps would be rebuilt for nothing.
+    map_m_ = positions_in(A_, M_);
+    map_k_ = positions_in(A_, K);
+    if (has_c)
+      map_c_ = positions_in(A_, C);
+    else
+      map_c_.clear();
+    maps_valid_ = true;
+  }
+  if (repeated) {
+    double* v = A_.valuePtr();
+    std::fill(v, v + A_.nonZeros(), 0.0);
+    for (size_t k = 0; k < map_m_.size(); ++k) v[map_m_[k]] += M_.valuePtr()[k];
+    for (size_t k = 0; k < map_c_.size(); ++k) v[map_c_[k]] -= a * C.valuePtr()[k];
+    for (size_t k = 0; k < map_k_.size(); ++k) v[map_k_[k]] -= b * K.valuePtr()[k];
+    return;
+  }
   // Sparse sums keep the union of the patterns (explicit zeros are not pruned), so the
   // pattern of A only changes when that of K or C does.
-  if (C.nonZeros() > 0)
+  if (has_c)
     A_ = M_ - a * C - b * K;
   else
     A_ = M_ - b * K;
   A_.makeCompressed();
+  maps_valid_ = false;
+  patterns_seen_ = K.isCompressed() && (!has_c || C.isCompressed());
+  if (!patterns_seen_) return;
+  const auto copy = [](const SparseMatrixD& S, std::vector<Index>& outer, std::vector<Index>& inner) {
+    outer.assign(S.outerIndexPtr(), S.outerIndexPtr() + S.outerSize() + 1);
+    inner.assign(S.innerIndexPtr(), S.innerIndexPtr() + S.nonZeros());
+  };
+  copy(K, k_outer_, k_inner_);
+  if (has_c) {
+    copy(C, c_outer_, c_inner_);
+  } else {
+    c_outer_.clear();
+    c_inner_.clear();
+  }
+}
+
+bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, double a,
+                              double b, bool symmetric, IntegratorStats& stats) {
+  const auto t0 = Clock::now();
+  assemble(K, C, a, b);
   // Symmetric: Cholesky first (A is SPD whenever K is negative semi-definite and C is too,
   // the usual case with PSD-projected Hessians), then LDL^T, then LU.
   solver_ = symmetric ? Solver::llt : Solver::lu;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fabricdrape/integrate/block_cholesky.hpp"
+#include "fabricdrape/integrate/export.hpp"
 #include "fabricdrape/integrate/integrator_stats.hpp"
 
 namespace fabricdrape {
@@ -30,7 +31,7 @@ bool all_finite(const SparseMatrixD& S);
 /// SimplicialLDLT if A is not positive definite and to SparseLU if LDL^T meets a zero pivot;
 /// else SparseLU. Redoes the symbolic analysis only when the sparsity pattern of A or the
 /// chosen solver changed. Counts and times go to the given stats.
-class ReducedSystem {
+class FABRICDRAPE_CVODE_API ReducedSystem {
  public:
   /// masses: n, kg, > 0.
   explicit ReducedSystem(const Eigen::VectorXd& masses_kg);
@@ -47,6 +48,11 @@ class ReducedSystem {
 
  private:
   enum class Solver { llt = 0, ldlt = 1, lu = 2 };
+  // A_ = M_ - a C - b K. While the patterns of K and C are those of the previous call (the
+  // Newton matrices' block pattern is fixed between contact changes), the values are
+  // scattered through cached index maps instead of Eigen's sparse sum, which merges the
+  // three patterns again each time (measured at 4 % of an Example 1 run).
+  void assemble(const SparseMatrixD& K, const SparseMatrixD& C, double a, double b);
   void update_pattern_id();
   bool needs_analysis(Solver s) const;
   void mark_analysed(Solver s);
@@ -72,6 +78,12 @@ class ReducedSystem {
   long pattern_id_ = 0;                    // bumped whenever the pattern of A changes
   long analysed_id_[3] = {-1, -1, -1};     // pattern each solver's analysis was made for
   std::vector<SparseMatrixD::StorageIndex> outer_, inner_;
+  // assemble()'s cache: the patterns of K and C of the last sparse sum (patterns_seen_),
+  // and, from the second call with those patterns on, the position in A_ of every stored
+  // entry of M_, C and K (maps_valid_).
+  std::vector<SparseMatrixD::StorageIndex> k_outer_, k_inner_, c_outer_, c_inner_;
+  std::vector<int> map_m_, map_c_, map_k_;
+  bool patterns_seen_ = false, maps_valid_ = false;
   Eigen::VectorXd z_tmp_;
 };
 

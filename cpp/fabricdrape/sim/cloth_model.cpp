@@ -251,11 +251,17 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   // force, a moment arm off by at most a triangle's size).
   Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
   BodyVertexCandidates cand;
+  BodyEdgeCandidates edge_cand;
   std::vector<BodyVertexPair> pairs;
+  std::vector<BodyEdgePair> edge_pairs;
   for (BodyVertexBarrier& bv : body_vertex_barriers(obstacles)) {
+    // Body edges on cloth edges: the barrier, its normal damping and friction.
+    bv.edges.candidates(x, edge_cand);
+    bv.edges.add_gradient(x, edge_cand, g);
+    bv.edges.active_pairs(x, edge_cand, edge_pairs);
+    body_edge_damping(bv).add_force(x, v, edge_pairs, out);
     bv.barrier.candidates(x, cand);  // one broad phase for the barrier and its dissipation
     bv.barrier.add_gradient(x, cand, g);
-    bv.edges.add_gradient(x, g);  // conservative only (body_edge_contact.hpp, "Limits")
     bv.barrier.active_pairs(x, cand, pairs);
     body_vertex_damping(std::move(bv)).add_force(x, v, pairs, out);
   }
@@ -267,12 +273,19 @@ std::vector<BodyVertexContact::Points> ClothModel::body_vertex_reactions_N(
     const std::vector<PosedObstacle>& obstacles) const {
   std::vector<BodyVertexContact::Points> out(obstacles.size(), BodyVertexContact::Points(0, 3));
   for (BodyVertexBarrier& bv : body_vertex_barriers(obstacles)) {
-    BodyVertexContact::Points f = bv.barrier.point_forces_N(x) + bv.edges.point_forces_N(x);
+    std::vector<BodyEdgePair> edge_pairs;
+    bv.edges.active_pairs(x, edge_pairs);
+    BodyVertexContact::Points f = bv.barrier.point_forces_N(x) + bv.edges.point_forces_N(x) +
+                                  body_edge_damping(bv).point_forces_N(x, v, edge_pairs);
     const size_t o = static_cast<size_t>(bv.obstacle);
     f += body_vertex_damping(std::move(bv)).point_forces_N(x, v);
     out[o] = std::move(f);
   }
   return out;
+}
+
+BodyEdgeDamping ClothModel::body_edge_damping(const BodyVertexBarrier& bv) const {
+  return BodyEdgeDamping(bv.edges, bv.point_velocity_W_m_s, options_.contact_damping_1_s, friction_);
 }
 
 BodyVertexDamping ClothModel::body_vertex_damping(BodyVertexBarrier bv) const {
@@ -362,7 +375,12 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
   Triplets H;
   H.reserve(static_cast<size_t>(mesh_.num_triangles()) * (newton ? 81 + 108 : 81 + 324) +
             9 * masses_.size());
-  if (membrane_terms) membrane_->add_hessian(x, H, psd);
+  if (membrane_terms) {
+    if (newton)
+      membrane_->add_newton_hessian(x, H);  // PSD by construction (membrane.hpp)
+    else
+      membrane_->add_hessian(x, H, psd);
+  }
   if (newton)
     bending_->add_hessian_node_blocks(x, H);
   else
@@ -371,17 +389,22 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
   std::vector<NodeContact> cs;
   std::vector<BodyVertexBarrier> bvs;
   std::vector<std::vector<BodyVertexPair>> bv_pairs;
+  std::vector<std::vector<BodyEdgePair>> be_pairs;
   if (!obstacles.empty()) {
     b.contacts(x, cs);  // once for the barrier, friction and damping
     b.add_hessian(cs, H, psd);
     // inside the 1-ring pattern: a pair couples only the nodes of one triangle
     bvs = body_vertex_barriers(obstacles);
     bv_pairs.resize(bvs.size());
+    be_pairs.resize(bvs.size());
     BodyVertexCandidates cand;
+    BodyEdgeCandidates edge_cand;
     for (size_t i = 0; i < bvs.size(); ++i) {
       bvs[i].barrier.candidates(x, cand);
       bvs[i].barrier.add_hessian(x, cand, H, psd);
-      bvs[i].edges.add_hessian(x, H, psd);  // an edge's two nodes share a triangle
+      bvs[i].edges.candidates(x, edge_cand);
+      bvs[i].edges.add_hessian(x, edge_cand, H, psd);  // an edge's two nodes share a triangle
+      bvs[i].edges.active_pairs(x, edge_cand, be_pairs[i]);
       bvs[i].barrier.active_pairs(x, cand, bv_pairs[i]);
     }
   }
@@ -417,8 +440,10 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     }
     // Body-vertex pairs: dF/dv only (n, beta, N, w lagged in x, body_vertex_damping.hpp),
     // 9 x 9 blocks inside the 1-ring pattern.
-    for (size_t i = 0; i < bvs.size(); ++i)
+    for (size_t i = 0; i < bvs.size(); ++i) {
+      body_edge_damping(bvs[i]).add_jacobian_v(x, v, be_pairs[i], C);  // 6 x 6, 1-ring
       body_vertex_damping(std::move(bvs[i])).add_jacobian_v(x, v, bv_pairs[i], C);
+    }
   }
   // Self-contact pairs couple nodes of distant triangles: their 12 x 12 blocks lie outside
   // the mesh's 1-ring pattern and come last, so BlockPattern's cached positions of the

@@ -16,6 +16,7 @@
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 #include "fabricdrape/contact/body_vertex_contact.hpp"
 #include "fabricdrape/contact/body_edge_contact.hpp"
+#include "fabricdrape/contact/body_edge_damping.hpp"
 #include "fabricdrape/contact/body_vertex_damping.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
 #include "fabricdrape/contact/contact_damping.hpp"
@@ -109,7 +110,9 @@ struct ClothModelOptions {
   /// With body_vertex_contact: also the EDGES of those obstacles (a mesh's edges, the chords
   /// between a rim's or box edge's samples) against the cloth's edges
   /// (contact/body_edge_contact.hpp), with the same offset, support and kappa, in the
-  /// forces, Jacobians, energies, reactions, admissible() and the CCD. Without it a body edge
+  /// forces, Jacobians, energies, reactions, admissible() and the CCD, and the node
+  /// contacts' normal damping and friction on its pairs (contact/body_edge_damping.hpp).
+  /// Without it a body edge
   /// can cross a cloth edge with every node and vertex outside (the default shawl had 21
   /// intersecting body/cloth triangle pairs at 2 s). On by default.
   bool body_edge_contact = true;
@@ -127,7 +130,9 @@ enum class JacobianKind {
   /// An approximation for the integrators' Newton matrix M - gamma C - gamma^2 K, made so
   /// that the matrix is symmetric positive definite and sparse (one factorisation is most
   /// of a step's cost); the residual stays exact, so only Newton's contraction rate changes:
-  /// bending contributes its node-diagonal Gauss-Newton blocks only
+  /// the membrane contributes its tensile-stress form (MembraneEnergy::add_newton_hessian:
+  /// compressive geometric stiffness left out, PSD without an eigendecomposition); bending
+  /// contributes its node-diagonal Gauss-Newton blocks only
   /// (BendingEnergy::add_hessian_node_blocks); the position derivatives of the
   /// velocity-dependent forces (friction, contact damping: per node) are symmetrised and
   /// clamped to negative semi-definite per node; the membrane strain-rate damping enters
@@ -187,6 +192,9 @@ class ClothModel {
   /// The normal damping and friction of one body-vertex barrier's pairs, with the node
   /// contacts' coefficients (options().contact_damping_1_s, friction_parameters()).
   BodyVertexDamping body_vertex_damping(BodyVertexBarrier bv) const;
+  /// The same for its body-edge pairs (contact/body_edge_damping.hpp); refers to bv.edges,
+  /// which must outlive it.
+  BodyEdgeDamping body_edge_damping(const BodyVertexBarrier& bv) const;
 
   /// The self-contact barrier, or nullptr when options().self_collision is false.
   const SelfContactBarrier* self_contact() const { return self_contact_.get(); }

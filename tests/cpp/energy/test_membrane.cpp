@@ -647,3 +647,48 @@ TEST(MembraneDamping, JacobianDissipationAndRigidInvariance) {
   E.add_strain_rate_damping(x, vr, beta, Fr);
   EXPECT_LT(Fr.norm(), 1e-10 * F0.norm() * vr.norm() / v.norm());
 }
+
+TEST(MembranePsd, NewtonHessianDropsOnlyTheCompressiveGeometricStiffness) {
+  // On partly compressed, partly stretched states: every element_newton_hessian is PSD; on
+  // a triangle whose stress is PSD it equals the exact Hessian; on the others it is the
+  // exact Hessian minus A0 (G (S - S+) G^T) (x) I3, with S+ computed here from a numerical
+  // 2 x 2 eigendecomposition (the reference), to 1e-12 of the Hessian's scale.
+  const ClothMesh mesh = make_rectangle(0.1, 0.08, 6, 5, 0.7);
+  const Eigen::Matrix3d C = cotton1_C();
+  const MembraneEnergy E(mesh, {C});
+  int compressed = 0, total = 0;
+  for (unsigned seed : {41u, 42u, 43u}) {
+    const Eigen::VectorXd x = noisy(0.85 * rest_sheet(mesh), 0.3 * 0.02, seed);
+    const MembraneStrains st = E.strains(x);
+    for (int f = 0; f < mesh.num_triangles(); ++f, ++total) {
+      const MembraneEnergy::ElementHessian H = E.element_hessian(x, f, false);
+      const MembraneEnergy::ElementHessian N = E.element_newton_hessian(x, f);
+      const Eigen::SelfAdjointEigenSolver<MembraneEnergy::ElementHessian> eh(H), en(N);
+      const double scale = eh.eigenvalues().cwiseAbs().maxCoeff();
+      EXPECT_GE(en.eigenvalues().minCoeff(), -1e-12 * scale) << "triangle " << f;
+      // The reference: S from the strains, its negative part by Eigen's 2 x 2 solver.
+      const Eigen::Vector3d e = st.green.row(f).transpose();
+      const Eigen::Vector3d s = C * e;
+      Eigen::Matrix2d S;
+      S << s(0), s(2), s(2), s(1);
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(S);
+      const Eigen::Matrix2d Sneg =
+          es.eigenvectors() * es.eigenvalues().cwiseMin(0.0).asDiagonal() * es.eigenvectors().transpose();
+      const Eigen::Matrix2d Dinv = E.rest_inverse(f);
+      Eigen::Matrix<double, 3, 2> G;
+      G.row(1) = Dinv.row(0);
+      G.row(2) = Dinv.row(1);
+      G.row(0) = -(G.row(1) + G.row(2));
+      const Eigen::Matrix3d Kneg = mesh.rest_area_m2()(f) * G * Sneg * G.transpose();
+      MembraneEnergy::ElementHessian ref = H;
+      for (int n = 0; n < 3; ++n)
+        for (int m = 0; m < 3; ++m) ref.block<3, 3>(3 * n, 3 * m).diagonal().array() -= Kneg(n, m);
+      EXPECT_LE((N - ref).cwiseAbs().maxCoeff(), 1e-12 * scale) << "triangle " << f;
+      if (es.eigenvalues().minCoeff() < 0) ++compressed;
+      else EXPECT_LE((N - H).cwiseAbs().maxCoeff(), 1e-12 * scale) << "triangle " << f;
+    }
+  }
+  std::printf("  [newton] %d of %d triangles had a compressive principal stress\n", compressed, total);
+  EXPECT_GT(compressed, 0);
+  EXPECT_LT(compressed, total);
+}

@@ -107,8 +107,10 @@ TEST(ClothModel, NewtonMatrixIsSymmetricPositiveDefiniteForLargeSteps) {
 
 TEST(ClothModel, NewtonMatrixKeepsMembraneAndContactAndDropsBendingCouplings) {
   // Without velocities, no strain-rate, friction or damping term acts on K, so the Newton K
-  // differs from the exact (Gauss-Newton) one only in the bending blocks between different
-  // nodes: node-diagonal blocks equal, off-diagonal blocks those of the membrane alone.
+  // differs from the exact (Gauss-Newton) one in the bending blocks between different nodes
+  // and in the membrane's form (its tensile-stress Hessian, add_newton_hessian, in place of
+  // the PSD-projected one): node-diagonal blocks equal once the membrane's are swapped,
+  // off-diagonal blocks those of the membrane's Newton form alone.
   const ClothModel m = cloth(6, 0.1);
   State s = contact_state(m, 7);
   s.v.setZero();
@@ -117,19 +119,22 @@ TEST(ClothModel, NewtonMatrixKeepsMembraneAndContactAndDropsBendingCouplings) {
   m.jacobians(s.x, s.v, s.obstacles, Ke, C, JacobianKind::exact);
   m.jacobians(s.x, s.v, s.obstacles, Kn, C, JacobianKind::newton);
   const Eigen::MatrixXd E = dense(Ke, n), N = dense(Kn, n);
-  Triplets Hm;
+  Triplets Hm, Hmn;
   m.membrane().add_hessian(s.x, Hm, true);
-  const Eigen::MatrixXd Mem = -dense(Hm, n);
+  m.membrane().add_newton_hessian(s.x, Hmn);
+  const Eigen::MatrixXd Mem = -dense(Hm, n), MemN = -dense(Hmn, n);
   double off_scale = 0.0, bending_off = 0.0;
   for (int a = 0; a < m.num_nodes(); ++a)
     for (int b = 0; b < m.num_nodes(); ++b) {
       const auto e = E.block<3, 3>(3 * a, 3 * b), nn = N.block<3, 3>(3 * a, 3 * b);
       if (a == b) {
-        EXPECT_LE((e - nn).norm(), 1e-12 * e.norm() + 1e-300) << "node " << a;
+        const Eigen::Matrix3d swapped = e - Mem.block<3, 3>(3 * a, 3 * b) + MemN.block<3, 3>(3 * a, 3 * b);
+        EXPECT_LE((swapped - nn).norm(), 1e-12 * e.norm() + 1e-300) << "node " << a;
       } else {
-        EXPECT_LE((nn - Mem.block<3, 3>(3 * a, 3 * b)).norm(), 1e-12 * (nn.norm() + 1e-30));
+        EXPECT_LE((nn - MemN.block<3, 3>(3 * a, 3 * b)).norm(), 1e-12 * (nn.norm() + 1e-30));
         off_scale = std::max(off_scale, e.norm());
-        bending_off = std::max(bending_off, (e - nn).norm());
+        // what the exact K has beyond its membrane part: the bending couplings
+        bending_off = std::max(bending_off, (e - Mem.block<3, 3>(3 * a, 3 * b)).norm());
       }
     }
   EXPECT_GT(bending_off, 0.0);  // the exact one really has bending couplings

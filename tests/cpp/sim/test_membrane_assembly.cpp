@@ -1,5 +1,5 @@
 // MembraneAssembly (and the fused MembraneEnergy::element_newton_jacobians it uses) against
-// the triplet route it replaces: add_hessian (PSD-projected), add_strain_rate_damping_
+// the triplet route it replaces: add_newton_hessian (PSD by the tensile stress), add_strain_rate_damping_
 // jacobian and its _x variant, summed by Eigen's setFromTriplets into K = -H + Dx, C = Dv.
 // Relative tolerance 1e-12 of the largest entry (the same arithmetic, reordered).
 #include "fabricdrape/sim/membrane_assembly.hpp"
@@ -54,7 +54,7 @@ void expect_equal_to_triplet_route(const ClothMesh& mesh, const Case& c, double 
   A.add(c.x, c.v, beta_s, true, damping_dx, K, C);
 
   Triplets H, Dv, Dx;
-  W.add_hessian(c.x, H, true);
+  W.add_newton_hessian(c.x, H);
   if (beta_s > 0) {
     W.add_strain_rate_damping_jacobian(c.x, beta_s, Dv);
     if (damping_dx) W.add_strain_rate_damping_jacobian_x(c.x, c.v, beta_s, Dx);
