@@ -82,7 +82,9 @@ void check_ccd_inputs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Vecto
 double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                    const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                    const std::vector<std::array<int, 2>>& point_triangle,
-                   const std::vector<std::array<int, 2>>& edge_edge, const CcdOptions& options) {
+                   const std::vector<std::array<int, 2>>& edge_edge, const CcdOptions& options,
+                   CcdPair* limiting) {
+  if (limiting) *limiting = CcdPair{};
   const Eigen::MatrixX3i& F = mesh.triangles();
   const Eigen::MatrixX2i& E = mesh.edges();
   const auto P0 = [&](int i) { return Vector3d(x0.segment<3>(3 * i)); };
@@ -109,7 +111,10 @@ double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd
           " m <= min_separation_m = " + format_number(min_separation_m) + " m");
     // Only pairs that could end before the current minimum matter: tmax = t.
     const double toi = additive_ccd(x, dx, ee, min_separation_m, t, eta, options.max_iterations);
-    if (toi <= t) t = toi;
+    if (toi <= t) {
+      t = toi;
+      if (limiting) *limiting = CcdPair{ee, {{nodes[0], nodes[1], nodes[2], nodes[3]}}};
+    }
   };
   for (const auto& [v, f] : point_triangle) {
     if (F(f, 0) == v || F(f, 1) == v || F(f, 2) == v) continue;
@@ -165,7 +170,7 @@ double edge_edge_safe_fraction(const Vector12d& x0, const Vector12d& dx,
 
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
-                         const CcdOptions& options) {
+                         const CcdOptions& options, CcdPair* limiting) {
   check_ccd_inputs(mesh, x0, x1, min_separation_m, options);
   const int nv = mesh.num_nodes();
   const Eigen::MatrixX3i& F = mesh.triangles();
@@ -201,14 +206,14 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
   overlapping_box_pairs(eb, pairs);
   ee.reserve(pairs.size());
   for (const auto& [a, b] : pairs) ee.push_back({a, b});
-  return trace_pairs(mesh, x0, x1, min_separation_m, pt, ee, options);
+  return trace_pairs(mesh, x0, x1, min_separation_m, pt, ee, options, limiting);
 }
 
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                          const std::vector<std::array<int, 2>>& point_triangle,
                          const std::vector<std::array<int, 2>>& edge_edge,
-                         const CcdOptions& options) {
+                         const CcdOptions& options, CcdPair* limiting) {
   check_ccd_inputs(mesh, x0, x1, min_separation_m, options);
   const int nv = mesh.num_nodes();
   const long nf = mesh.triangles().rows(), ne = mesh.edges().rows();
@@ -222,7 +227,7 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
       throw InvalidInput("max_safe_fraction",
                          {{"edge_edge", "(" + std::to_string(a) + ", " + std::to_string(b) + ")",
                            "edges must be in [0, #E)"}});
-  return trace_pairs(mesh, x0, x1, min_separation_m, point_triangle, edge_edge, options);
+  return trace_pairs(mesh, x0, x1, min_separation_m, point_triangle, edge_edge, options, limiting);
 }
 
 }  // namespace fabricdrape

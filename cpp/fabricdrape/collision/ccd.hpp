@@ -30,6 +30,13 @@
 
 namespace fabricdrape {
 
+/// The pair that limits a CCD fraction, for messages: point-triangle (p, t0, t1, t2) or
+/// edge-edge (ea0, ea1, eb0, eb1) node indices; nodes[0] = -1 when no pair limits it.
+struct CcdPair {
+  bool edge_edge = false;
+  std::array<int, 4> nodes{{-1, -1, -1, -1}};
+};
+
 /// Options of the additive CCD.
 struct CcdOptions {
   /// eta in (0, 1): step fraction of the safe distance and 1 - target gap fraction (0.9:
@@ -46,9 +53,10 @@ struct CcdOptions {
 /// positions, min_separation_m < 0 or bad options (all violations at once), and
 /// SimulationError naming the pair when x0 itself has a pair at distance <= min_separation_m
 /// (then no t > 0 is safe).
+/// `limiting`, if given, receives the pair that sets the result (nodes[0] = -1 when 1).
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
-                         const CcdOptions& options = {});
+                         const CcdOptions& options = {}, CcdPair* limiting = nullptr);
 
 /// Additive CCD of one point-triangle pair moving linearly from (p0, t0, t1, t2) by
 /// displacements (dp, dt0, dt1, dt2) (12-vectors in that order, m): the largest fraction in
@@ -75,6 +83,6 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                          const std::vector<std::array<int, 2>>& point_triangle,
                          const std::vector<std::array<int, 2>>& edge_edge,
-                         const CcdOptions& options = {});
+                         const CcdOptions& options = {}, CcdPair* limiting = nullptr);
 
 }  // namespace fabricdrape

@@ -132,7 +132,9 @@ void BodyEdgeContact::swept_candidates(const Eigen::Ref<const Eigen::VectorXd>& 
 
 double BodyEdgeContact::max_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                           const Eigen::Ref<const Eigen::VectorXd>& x1,
-                                          const Points* start) const {
+                                          const Points* start,
+                                          std::array<int, 2>* limiting) const {
+  if (limiting) *limiting = {-1, -1};
   if (start && start->rows() != points_.rows())
     throw InvalidInput("BodyEdgeContact::max_safe_fraction",
                        {{"points_at_start_W_m", std::to_string(start->rows()) + " rows",
@@ -155,7 +157,11 @@ double BodyEdgeContact::max_safe_fraction(const Eigen::Ref<const Eigen::VectorXd
       y.segment<3>(6 + 3 * k) = p0;
       dy.segment<3>(6 + 3 * k) = p1 - p0;
     }
-    t = std::min(t, edge_edge_safe_fraction(y, dy, params_.thickness_m));
+    const double tp = edge_edge_safe_fraction(y, dy, params_.thickness_m);
+    if (tp < t) {
+      t = tp;
+      if (limiting) *limiting = {q, e};
+    }
   }
   return t;
 }

@@ -126,9 +126,11 @@ class BodyEdgeContact : public EnergyTerm {
   /// points_W_m(): the largest fraction in (0, 1] along which no pair comes within the
   /// thickness, by additive CCD (collision/ccd.hpp). x0 must be admissible (else
   /// SimulationError).
+  /// `limiting`, if given, receives the (body edge, cloth edge) pair that sets the result ({-1, -1} when 1).
   double max_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
                            const Eigen::Ref<const Eigen::VectorXd>& x1,
-                           const Points* points_at_start_W_m = nullptr) const;
+                           const Points* points_at_start_W_m = nullptr,
+                           std::array<int, 2>* limiting = nullptr) const;
   /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).
   void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
                     std::vector<BodyEdgePair>& out) const;

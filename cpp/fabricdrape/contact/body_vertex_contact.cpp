@@ -125,7 +125,9 @@ void BodyVertexContact::swept_candidates(const Eigen::Ref<const Eigen::VectorXd>
 
 double BodyVertexContact::max_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                           const Eigen::Ref<const Eigen::VectorXd>& x1,
-                                          const Points* start) const {
+                                          const Points* start,
+                                          std::array<int, 2>* limiting) const {
+  if (limiting) *limiting = {-1, -1};
   if (start && start->rows() != points_.rows())
     throw InvalidInput("BodyVertexContact::max_safe_fraction",
                        {{"points_at_start_W_m", std::to_string(start->rows()) + " rows",
@@ -147,7 +149,11 @@ double BodyVertexContact::max_safe_fraction(const Eigen::Ref<const Eigen::Vector
       y.segment<3>(3 + 3 * k) = x0.segment<3>(3 * F_(f, k));
       dy.segment<3>(3 + 3 * k) = x1.segment<3>(3 * F_(f, k)) - x0.segment<3>(3 * F_(f, k));
     }
-    t = std::min(t, point_triangle_safe_fraction(y, dy, params_.thickness_m));
+    const double tp = point_triangle_safe_fraction(y, dy, params_.thickness_m);
+    if (tp < t) {
+      t = tp;
+      if (limiting) *limiting = {pt, f};
+    }
   }
   return t;
 }

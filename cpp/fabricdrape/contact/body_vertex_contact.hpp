@@ -146,9 +146,11 @@ class BodyVertexContact : public EnergyTerm {
   /// additive CCD (collision/ccd.hpp; a pair stops at 10 % of its gap). x0 must be
   /// admissible (else SimulationError). The barrier alone cannot stop a body vertex that
   /// passes through a triangle within one step (it only sees the end state).
+  /// `limiting`, if given, receives the (point, triangle) pair that sets the result ({-1, -1} when 1).
   double max_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
                            const Eigen::Ref<const Eigen::VectorXd>& x1,
-                           const Points* points_at_start_W_m = nullptr) const;
+                           const Points* points_at_start_W_m = nullptr,
+                           std::array<int, 2>* limiting = nullptr) const;
   /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).
   void active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x,
                     std::vector<BodyVertexPair>& out) const;

@@ -185,15 +185,74 @@ bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
 
 double ClothModel::self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                       const Eigen::Ref<const Eigen::VectorXd>& x1,
-                                      const SelfContactCandidateCache* cache) const {
+                                      const SelfContactCandidateCache* cache,
+                                      CcdPair* limiting) const {
   if (!self_contact_) return 1.0;
   // Verlet candidates valid at both ends are valid along the segment (self_contact.hpp)
   // and hold every pair within thickness + dhat there: the CCD needs no broad phase. The
   // swept-box broad phase was measured at ~40 % of a 25 x 25 self-collision run.
   if (cache && covers(*cache, x0) && covers(*cache, x1))
     return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(),
-                             cache->candidates.point_triangle, cache->candidates.edge_edge);
-  return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m());
+                             cache->candidates.point_triangle, cache->candidates.edge_edge, {},
+                             limiting);
+  return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(), {}, limiting);
+}
+
+std::string ClothModel::path_refusal(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                     const Eigen::Ref<const Eigen::VectorXd>& x1,
+                                     const std::vector<PosedObstacle>& at_start,
+                                     const std::vector<PosedObstacle>& at_end,
+                                     const SelfContactCandidateCache* cache) const {
+  const auto num = [](double t) { return format_number(t, 3); };
+  const auto nodes = [&](std::initializer_list<int> n) {
+    std::string s;
+    for (int i : n) s += (s.empty() ? "" : "-") + std::to_string(i);
+    return s;
+  };
+  try {
+    for (size_t k = 0; k < at_end.size(); ++k) {
+      const PosedObstacle& s0 = k < at_start.size() ? at_start[k] : at_end[k];
+      const int i = first_unsafe_obstacle_path(x0, x1, {s0}, {at_end[k]}, contact_.thickness_m);
+      if (i >= 0)
+        return "the path of node " + std::to_string(i) + " enters obstacle " + std::to_string(k) +
+               " (" + at_end[k].shape().kind() + ")";
+    }
+    for (const BodyVertexBarrier& bv : body_vertex_barriers(at_end)) {
+      const size_t o = static_cast<size_t>(bv.obstacle);
+      const PosedObstacle& s0 = o < at_start.size() ? at_start[o] : at_end[o];
+      const BodyVertexContact::Points start = to_world(
+          contact_points_S(at_end[o].shape().geometry(), contact_point_spacing_m_), s0.pose());
+      std::array<int, 2> p;
+      double t = bv.barrier.max_safe_fraction(x0, x1, &start, &p);
+      if (t < 1.0) {
+        const auto& F = mesh_.triangles();
+        return "body vertex " + std::to_string(p[0]) + " of obstacle " + std::to_string(o) +
+               " closes on cloth triangle " + std::to_string(p[1]) + " (" +
+               nodes({F(p[1], 0), F(p[1], 1), F(p[1], 2)}) + ") within " + num(t) + " of the step";
+      }
+      t = bv.edges.max_safe_fraction(x0, x1, &start, &p);
+      if (t < 1.0) {
+        const auto& Q = bv.edges.body_edges();
+        return "body edge " + std::to_string(p[0]) + " (" + nodes({Q(p[0], 0), Q(p[0], 1)}) +
+               ") of obstacle " + std::to_string(o) + " closes on cloth edge " +
+               std::to_string(p[1]) + " (" + nodes({mesh_.edges()(p[1], 0), mesh_.edges()(p[1], 1)}) +
+               ") within " + num(t) + " of the step";
+      }
+    }
+    CcdPair pair;
+    const double t = self_safe_fraction(x0, x1, cache, &pair);
+    if (t < 1.0 && pair.nodes[0] >= 0) {
+      const auto& n = pair.nodes;
+      return pair.edge_edge
+                 ? "cloth edges (" + nodes({n[0], n[1]}) + ") and (" + nodes({n[2], n[3]}) +
+                       ") close within " + num(t) + " of the step"
+                 : "cloth node " + std::to_string(n[0]) + " closes on cloth triangle (" +
+                       nodes({n[1], n[2], n[3]}) + ") within " + num(t) + " of the step";
+    }
+  } catch (const SimulationError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
+#include "fabricdrape/collision/ccd.hpp"
 #include "fabricdrape/contact/body_vertex_contact.hpp"
 #include "fabricdrape/contact/body_edge_contact.hpp"
 #include "fabricdrape/contact/body_edge_damping.hpp"
@@ -233,9 +234,20 @@ class ClothModel {
   /// pair of the cloth closes to within 10 % of its gap at x0 (max_safe_fraction with the
   /// self-contact thickness); 1 without self-collision. `self_cache` as in path_admissible.
   /// Throws SimulationError when x0 already has a pair within the thickness.
+  /// `limiting`, if given, receives the cloth pair that sets the result.
   double self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                             const Eigen::Ref<const Eigen::VectorXd>& x1_m,
-                            const SelfContactCandidateCache* self_cache = nullptr) const;
+                            const SelfContactCandidateCache* self_cache = nullptr,
+                            CcdPair* limiting = nullptr) const;
+  /// Why path_admissible(x0, x1, ...) refuses the step, for messages: the first check that
+  /// fails, naming the node and obstacle, the body vertex and cloth triangle, the body edge
+  /// and cloth edge, or the cloth pair, with the safe fraction of the step where it is
+  /// limited. Same arguments as path_admissible; "" when it would accept the step.
+  std::string path_refusal(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
+                           const Eigen::Ref<const Eigen::VectorXd>& x1_m,
+                           const std::vector<PosedObstacle>& obstacles_at_start,
+                           const std::vector<PosedObstacle>& obstacles_at_end,
+                           const SelfContactCandidateCache* self_cache = nullptr) const;
   /// The same for obstacles that do not move during the step.
   bool path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                        const Eigen::Ref<const Eigen::VectorXd>& x1_m,

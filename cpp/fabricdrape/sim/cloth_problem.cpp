@@ -83,8 +83,13 @@ bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>&
     refuse(e.what());
     return false;
   }
+  // Named only here, on refusal: the checks run once more to find which pair stopped it.
+  const std::string which =
+      scene_.model().path_refusal(accepted_x_, x, accepted_obstacles_,
+                                  scene_.cloth().posed_obstacles(work_),
+                                  scene_.cloth().self_candidate_cache(work_));
   refuse("the straight path from the last accepted state passes through an obstacle or "
-         "the cloth (continuous collision detection)");
+         "the cloth (continuous collision detection" + (which.empty() ? "" : ": " + which) + ")");
   ++ccd_refusals_;
   return false;
 }

@@ -507,8 +507,14 @@ TEST(BodyEdgeContact, CcdStopsABodyEdgeCuttingThroughAClothEdge) {
   const BodyEdgeContact B(mesh, mass, end, one_edge(), prm);
   ASSERT_TRUE(B.admissible(x));
   ASSERT_TRUE(BodyEdgeContact(mesh, mass, start, one_edge(), prm).admissible(x));
-  const double t = B.max_safe_fraction(x, x, &start);
+  std::array<int, 2> limiting;
+  const double t = B.max_safe_fraction(x, x, &start, &limiting);
   EXPECT_LT(t, 1.0);
+  // The limiting pair is named: body edge 0 and the cloth edge 0-1.
+  EXPECT_EQ(limiting[0], 0);
+  ASSERT_GE(limiting[1], 0);
+  EXPECT_EQ(mesh.edges()(limiting[1], 0), 0);
+  EXPECT_EQ(mesh.edges()(limiting[1], 1), 1);
   const Points at_t = start + t * (end - start);
   EXPECT_GT(BodyEdgeContact(mesh, mass, at_t, one_edge(), prm).min_gap_m(x), 0.0);
   // (b) Fixed body at y = 0.005, cloth moving from y = 0 to y = 0.01.
@@ -519,8 +525,9 @@ TEST(BodyEdgeContact, CcdStopsABodyEdgeCuttingThroughAClothEdge) {
   const double tf = Bf.max_safe_fraction(x, x1);
   EXPECT_LT(tf, 1.0);
   EXPECT_GT(Bf.min_gap_m(x + tf * (x1 - x)), 0.0);
-  // (c) Cloth moving down 1 cm, away from the edge above it.
-  EXPECT_EQ(Bf.max_safe_fraction(x, x - (x1 - x)), 1.0);
+  // (c) Cloth moving down 1 cm, away from the edge above it: safe, no limiting pair.
+  EXPECT_EQ(Bf.max_safe_fraction(x, x - (x1 - x), nullptr, &limiting), 1.0);
+  EXPECT_EQ(limiting[0], -1);
   std::printf("[ measured ] safe fractions: moving body %.3f, moving cloth %.3f\n", t, tf);
 }
 

@@ -238,11 +238,16 @@ TEST(ClothModel, TunnellingStepIsRefusedByCcdThoughBothEndsAreAdmissible) {
   EXPECT_TRUE(m.admissible(x1, {}));  // every pair gap > 0 at the end state ...
   EXPECT_GT(count_self_intersections(m.mesh(), x1), 0);  // ... yet it crosses itself
   EXPECT_FALSE(m.path_admissible(x0, x1, {}));
+  // The refusal names the cloth pair that stops the step, and the fraction where.
+  const std::string why = m.path_refusal(x0, x1, {}, {});
+  EXPECT_NE(why.find("cloth "), std::string::npos) << why;
+  EXPECT_NE(why.find(" of the step"), std::string::npos) << why;
   // A 2 mm step down (gap 9 -> 7 mm) is fine; the same steps with self-collision off pass.
   Eigen::VectorXd x2 = x0;
   for (Eigen::Index i = 0; i < m.num_nodes(); ++i)
     if (test::in_upper_half(m.mesh(), i)) x2[3 * i + 1] -= 0.002;
   EXPECT_TRUE(m.path_admissible(x0, x2, {}));
+  EXPECT_EQ(m.path_refusal(x0, x2, {}, {}), "");
   ClothModelOptions off;
   off.self_collision = false;
   const ClothModel m0(make_rectangle(0.16, 0.08, 9, 5), {Fabric(test::seed_table1())}, off);
@@ -260,6 +265,8 @@ TEST(ClothModel, TunnellingThroughAThinObstacleIsRefusedByCcd) {
   ASSERT_TRUE(m.admissible(x0, plate));
   ASSERT_TRUE(m.admissible(x1, plate));
   EXPECT_FALSE(m.path_admissible(x0, x1, plate));
+  const std::string why = m.path_refusal(x0, x1, plate, plate);
+  EXPECT_NE(why.find("the path of node 0 enters obstacle 0 (box)"), std::string::npos) << why;
 }
 
 TEST(ClothModel, SelfCollisionRefusesRestMeshFinerThanTheContactReach) {
