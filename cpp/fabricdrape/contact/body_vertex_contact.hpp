@@ -36,9 +36,8 @@
 // Limits. Admissibility is "every pair gap > 0" as in IPC: a state reached without CCD can
 // have a body vertex already through a triangle and farther than thickness + dhat from it,
 // which this term does not see; keep states intersection-free by CCD or small steps. Body
-// EDGES against cloth edges (Li et al. 2020's edge-edge pairs) are not included: a sharp
-// body edge can still cut between cloth nodes and body vertices; cloth nodes against body
-// triangles are ContactBarrier's job (signed distance). Cost (test_body_vertex_contact.cpp,
+// edges against cloth edges (Li et al. 2020's edge-edge pairs) are body_edge_contact.hpp's
+// job, cloth nodes against body triangles ContactBarrier's (signed distance). Cost (test_body_vertex_contact.cpp,
 // 20,000 points under a 50 x 50 node cloth, 7,203 active pairs, 2-core machine): grid build
 // 1.3 ms, broad phase 1.2 ms, value 0.8 ms, gradient 1.3 ms, Hessian 3.9 ms, 30 ms with the
 // per-pair 9 x 9 eigen-clamping PSD projection (about 3.6 us a pair), which dominates.
