@@ -83,19 +83,13 @@ SegmentGrid::SegmentGrid(const Points& P, const Eigen::MatrixX2i& E, double min_
       fill.assign(cell_start_.begin(), cell_start_.end() - 1);
       cell_seg_.resize(static_cast<size_t>(cell_start_[nc]));
     }
-    for (int q : live) {
-      int i0[3], i1[3];
-      layout_.range(box_lo_.row(q).transpose(), box_hi_.row(q).transpose(), i0, i1);
-      for (int kz = i0[2]; kz <= i1[2]; ++kz)
-        for (int ky = i0[1]; ky <= i1[1]; ++ky)
-          for (int kx = i0[0]; kx <= i1[0]; ++kx) {
-            const int c = layout_.cell(kx, ky, kz);
-            if (pass == 0)
-              ++cell_start_[c + 1];
-            else
-              cell_seg_[static_cast<size_t>(fill[c]++)] = q;
-          }
-    }
+    for (int q : live)
+      layout_.for_each_cell(box_lo_.row(q).transpose(), box_hi_.row(q).transpose(), [&](int c) {
+        if (pass == 0)
+          ++cell_start_[c + 1];
+        else
+          cell_seg_[static_cast<size_t>(fill[c]++)] = q;
+      });
   }
 }
 

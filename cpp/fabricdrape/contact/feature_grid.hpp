@@ -44,6 +44,15 @@ struct GridLayout {
     }
     return true;
   }
+  /// Calls f(cell index) for every cell meeting [blo, bhi].
+  template <class Fn>
+  void for_each_cell(const Eigen::Vector3d& blo, const Eigen::Vector3d& bhi, Fn&& f) const {
+    int i0[3], i1[3];
+    if (!range(blo, bhi, i0, i1)) return;
+    for (int kz = i0[2]; kz <= i1[2]; ++kz)
+      for (int ky = i0[1]; ky <= i1[1]; ++ky)
+        for (int kx = i0[0]; kx <= i1[0]; ++kx) f(cell(kx, ky, kz));
+  }
 };
 
 /// A grid of points (P x 3, m). Immutable.
@@ -59,19 +68,14 @@ class PointGrid {
   template <class Fn>
   void for_each_in_box(const Eigen::Vector3d& blo, const Eigen::Vector3d& bhi, Fn&& f) const {
     if (cell_point_.empty()) return;
-    int i0[3], i1[3];
-    if (!layout_.range(blo, bhi, i0, i1)) return;
-    for (int kz = i0[2]; kz <= i1[2]; ++kz)
-      for (int ky = i0[1]; ky <= i1[1]; ++ky)
-        for (int kx = i0[0]; kx <= i1[0]; ++kx) {
-          const int c = layout_.cell(kx, ky, kz);
-          for (int at = cell_start_[c]; at < cell_start_[c + 1]; ++at) {
-            const double* p = &cell_xyz_[3 * static_cast<size_t>(at)];
-            if (p[0] >= blo[0] && p[0] <= bhi[0] && p[1] >= blo[1] && p[1] <= bhi[1] &&
-                p[2] >= blo[2] && p[2] <= bhi[2])
-              f(cell_point_[at]);
-          }
-        }
+    layout_.for_each_cell(blo, bhi, [&](int c) {
+      for (int at = cell_start_[c]; at < cell_start_[c + 1]; ++at) {
+        const double* p = &cell_xyz_[3 * static_cast<size_t>(at)];
+        if (p[0] >= blo[0] && p[0] <= bhi[0] && p[1] >= blo[1] && p[1] <= bhi[1] &&
+            p[2] >= blo[2] && p[2] <= bhi[2])
+          f(cell_point_[at]);
+      }
+    });
   }
 
  private:
@@ -97,22 +101,17 @@ class SegmentGrid {
   void for_each_in_box(const Eigen::Vector3d& blo, const Eigen::Vector3d& bhi,
                        std::vector<int>& seen, int stamp, Fn&& f) const {
     if (cell_seg_.empty()) return;
-    int i0[3], i1[3];
-    if (!layout_.range(blo, bhi, i0, i1)) return;
-    for (int kz = i0[2]; kz <= i1[2]; ++kz)
-      for (int ky = i0[1]; ky <= i1[1]; ++ky)
-        for (int kx = i0[0]; kx <= i1[0]; ++kx) {
-          const int c = layout_.cell(kx, ky, kz);
-          for (int at = cell_start_[c]; at < cell_start_[c + 1]; ++at) {
-            const int q = cell_seg_[static_cast<size_t>(at)];
-            if (seen[static_cast<size_t>(q)] == stamp) continue;
-            if (box_lo_(q, 0) <= bhi[0] && box_hi_(q, 0) >= blo[0] && box_lo_(q, 1) <= bhi[1] &&
-                box_hi_(q, 1) >= blo[1] && box_lo_(q, 2) <= bhi[2] && box_hi_(q, 2) >= blo[2]) {
-              seen[static_cast<size_t>(q)] = stamp;
-              f(q);
-            }
-          }
+    layout_.for_each_cell(blo, bhi, [&](int c) {
+      for (int at = cell_start_[c]; at < cell_start_[c + 1]; ++at) {
+        const int q = cell_seg_[static_cast<size_t>(at)];
+        if (seen[static_cast<size_t>(q)] == stamp) continue;
+        if (box_lo_(q, 0) <= bhi[0] && box_hi_(q, 0) >= blo[0] && box_lo_(q, 1) <= bhi[1] &&
+            box_hi_(q, 1) >= blo[1] && box_lo_(q, 2) <= bhi[2] && box_hi_(q, 2) >= blo[2]) {
+          seen[static_cast<size_t>(q)] = stamp;
+          f(q);
         }
+      }
+    });
   }
 
  private:

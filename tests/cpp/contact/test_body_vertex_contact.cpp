@@ -20,6 +20,7 @@
 
 #include "fabricdrape/collision/primitive_distance.hpp"
 #include "fabricdrape/common/error.hpp"
+#include "support/fd_check.hpp"
 #include "support/one_triangle.hpp"
 
 using namespace fabricdrape;
@@ -31,58 +32,10 @@ using Points = BodyVertexContact::Points;
 
 using test::one_triangle;
 
-Eigen::VectorXd gradient(const BodyVertexContact& B, const Eigen::VectorXd& x) {
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-  B.add_gradient(x, g);
-  return g;
-}
-
-Eigen::MatrixXd dense_hessian(const BodyVertexContact& B, const Eigen::VectorXd& x, bool psd) {
-  Triplets t;
-  B.add_hessian(x, t, psd);
-  Eigen::SparseMatrix<double> H(x.size(), x.size());
-  H.setFromTriplets(t.begin(), t.end());
-  return Eigen::MatrixXd(H);
-}
-
-// Worst per-node relative central-difference error of the gradient and of the Hessian rows,
-// each against the node's analytic norm floored at 1e-4 of the largest node's (a roundoff
-// floor, as in test_self_contact.cpp). The step is h (m); the difference quotient divides
-// by the representable step xp - xm.
-struct FdError {
-  double grad = 0.0, hess = 0.0;
-};
-FdError fd_errors(const BodyVertexContact& B, const Eigen::VectorXd& x, double h) {
-  const Eigen::VectorXd g = gradient(B, x);
-  const Eigen::MatrixXd H = dense_hessian(B, x, false);
-  const int n = static_cast<int>(x.size() / 3);
-  double gmax = 0, Hmax = 0;
-  for (int i = 0; i < n; ++i) {
-    gmax = std::max(gmax, g.segment<3>(3 * i).norm());
-    Hmax = std::max(Hmax, H.middleRows(3 * i, 3).norm());
-  }
-  FdError e;
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d gi = g.segment<3>(3 * i);
-    const Eigen::MatrixXd Hi = H.middleRows(3 * i, 3);
-    if (gi.norm() == 0 && Hi.norm() == 0) {
-      // A node in no pair: the differences must vanish too (checked below with the floor).
-    }
-    Eigen::Vector3d g_fd;
-    Eigen::MatrixXd Hrows(3, x.size());
-    for (int k = 0; k < 3; ++k) {
-      Eigen::VectorXd xp = x, xm = x;
-      xp[3 * i + k] += h;
-      xm[3 * i + k] -= h;
-      const double hh = xp[3 * i + k] - xm[3 * i + k];
-      g_fd[k] = (B.value(xp) - B.value(xm)) / hh;
-      Hrows.row(k) = ((gradient(B, xp) - gradient(B, xm)) / hh).transpose();
-    }
-    e.grad = std::max(e.grad, (g_fd - gi).norm() / std::max(gi.norm(), 1e-4 * gmax));
-    e.hess = std::max(e.hess, (Hrows - Hi).norm() / std::max(Hi.norm(), 1e-4 * Hmax));
-  }
-  return e;
-}
+using test::dense_hessian;
+using test::fd_errors;
+using test::FdError;
+using test::gradient;
 
 // Relative error of point_forces_N against -dE/dp by central differences in every point's
 // coordinates (a new barrier per shifted point), relative to the largest point force.
