@@ -20,6 +20,7 @@
 #include "fabricdrape/collision/primitive_distance.hpp"
 #include "fabricdrape/collision/self_intersection.hpp"
 #include "fabricdrape/common/error.hpp"
+#include "support/fd_check.hpp"
 #include "support/crumpled_sheets.hpp"
 
 using namespace fabricdrape;
@@ -28,23 +29,8 @@ using test::crumpled;
 using test::place;
 using test::two_sheets;
 
-namespace {
-
-Eigen::VectorXd gradient(const SelfContactBarrier& B, const Eigen::VectorXd& x) {
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-  B.add_gradient(x, g);
-  return g;
-}
-
-Eigen::MatrixXd dense_hessian(const SelfContactBarrier& B, const Eigen::VectorXd& x, bool psd) {
-  Triplets t;
-  B.add_hessian(x, t, psd);
-  Eigen::SparseMatrix<double> H(x.size(), x.size());
-  H.setFromTriplets(t.begin(), t.end());
-  return Eigen::MatrixXd(H);
-}
-
-}  // namespace
+using test::dense_hessian;  // support/fd_check.hpp
+using test::gradient;
 
 TEST(SelfContact, GradientAndHessianFiniteDifferencesCrumpled) {
   // Two noisy layers 1.5 mm apart (gap 0.5 mm = dhat/2, noise +-0.3 mm) at three rotations:
