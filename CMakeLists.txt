@@ -29,12 +29,14 @@ find_package(Simbody 3.7 REQUIRED CONFIG)
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvode nvecserial sunmatrixsparse)
 find_package(CGAL 5.5 REQUIRED CONFIG)
 find_package(assimp 5.2 REQUIRED CONFIG)
+find_package(Threads REQUIRED)
 
 # --- fabricdrape_common: errors and formatting shared by every library ----------------------
 file(GLOB_RECURSE FD_COMMON_SOURCES CONFIGURE_DEPENDS cpp/fabricdrape/common/*.cpp)
 add_library(fabricdrape_common SHARED ${FD_COMMON_SOURCES})
 target_include_directories(fabricdrape_common PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp> $<INSTALL_INTERFACE:include>)
+target_link_libraries(fabricdrape_common PUBLIC Threads::Threads)
 
 # --- fabricdrape_cvode: the only place SUNDIALS is compiled or linked -----------------------
 file(GLOB_RECURSE FD_CVODE_SOURCES CONFIGURE_DEPENDS cpp/fabricdrape/integrate/*.cpp)

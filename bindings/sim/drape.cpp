@@ -65,7 +65,10 @@ void define_drape(py::module_& m) {
                      "refuse a start at which a mesh body crosses the cloth's triangles")
       .def_readwrite("energy_growth_limit", &DrapeOptions::energy_growth_limit,
                      "CVODE only: refuse a converged step that adds more than this fraction of "
-                     "the energy scale while every obstacle is at rest; 0 = off");
+                     "the energy scale while every obstacle is at rest; 0 = off")
+      .def_readwrite("threads", &DrapeOptions::threads,
+                     "threads of the cloth's evaluations: 1 or 2; 0 = 2 on a machine with at "
+                     "least two hardware threads (the trajectory does not depend on it)");
   py::class_<RestTolerances>(m, "RestTolerances")
       .def(py::init<>())
       .def_readwrite("rms_speed_m_s", &RestTolerances::rms_speed_m_s)

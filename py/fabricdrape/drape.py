@@ -44,6 +44,7 @@ class EngineOptions:
     error_norm: str = "rms"            #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
     check_body_start: bool = True     #: refuse a start with a mesh body through the cloth's triangles (off for a continued drape)
+    threads: int = 0                   #: threads of the cloth's evaluations, 1 or 2; 0 = 2 if the machine has two (same trajectory either way)
     energy_growth_limit: float = 1e-2  #: CVODE: refuse a step adding more than this fraction of the energy scale (obstacles at rest; docs/engine.md, "Energy guard")
     euler_step_s: float = 1e-3         #: implicit Euler fixed step, s
     friction: float | None = None      #: Coulomb coefficient (default: fabric's, else 0.3)
@@ -124,6 +125,9 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
                                 "finite and >= 0 (0 = off)")
     d.energy_growth_limit = float(opt.energy_growth_limit)
     d.check_body_start = bool(opt.check_body_start)
+    if opt.threads not in (0, 1, 2):
+        raise InvalidInputError(f"threads = {opt.threads!r}: must be 0 (automatic), 1 or 2")
+    d.threads = int(opt.threads)
     e = d.implicit_euler
     e.step_s = opt.euler_step_s
     d.implicit_euler = e

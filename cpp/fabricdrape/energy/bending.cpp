@@ -437,7 +437,7 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
       const Matrix3d Pf = Matrix3d::Identity() - Vf * VCVp * Vf.transpose() * C;
       el.L = Pf * L0;
     }
-    el.K = mesh.rest_area_m2()(f) * el.L.transpose() * C * el.L;
+    el.AC = mesh.rest_area_m2()(f) * C;
     for (int i = 0; i < 3; ++i)
       if (own[i] >= 0 && hinges_[TE(f, i)].tri[0] == f) el.owned[el.num_owned++] = own[i];
   }
@@ -476,15 +476,17 @@ void BendingEnergy::check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const {
                                   "must have 3 * #V = " + std::to_string(3 * num_nodes_)}});
 }
 
-void BendingEnergy::eval_hinges(const double* x, bool grad, std::vector<HingeState>& hs) const {
-  hs.resize(hinges_.size());
+void BendingEnergy::eval_hinges(const double* x, bool grad, HingeValues& hs) const {
+  hs.psi.assign(hinges_.size(), 0.0);
+  hs.dps.assign(hinges_.size(), 0.0);
+  hs.d2ps.assign(hinges_.size(), 0.0);
+  if (grad) hs.grad.resize(hinges_.size());
   for (int e : interior_) {
     const Hinge& h = hinges_[e];
     Vector3d p[4];
     for (int k = 0; k < 4; ++k) p[k] = Eigen::Map<const Vector3d>(x + 3 * h.node[k]);
     double theta = 0.0;
-    HingeState& s = hs[e];
-    if (!hinge_angle(p[0], p[1], p[2], p[3], &theta, grad ? &s.grad : nullptr, nullptr)) {
+    if (!hinge_angle(p[0], p[1], p[2], p[3], &theta, grad ? &hs.grad[e] : nullptr, nullptr)) {
       std::ostringstream os;
       os << "bending energy: triangle " << h.tri[0] << " or its neighbour " << h.tri[1]
          << " across edge " << h.node[0] << "-" << h.node[1]
@@ -500,40 +502,39 @@ void BendingEnergy::eval_hinges(const double* x, bool grad, std::vector<HingeSta
          << " is infinite at dihedral angle " << theta << " rad (tan hinge at pi)";
       throw SimulationError(os.str());
     }
-    s.psi = g;
-    s.dps = 0.5 * g1;    // d psi / d theta
-    s.d2ps = 0.25 * g2;  // d2 psi / d theta2
+    hs.psi[e] = g;
+    hs.dps[e] = 0.5 * g1;    // d psi / d theta
+    hs.d2ps[e] = 0.25 * g2;  // d2 psi / d theta2
   }
 }
 
-void BendingEnergy::gather_psi(const Element& el, const std::vector<HingeState>& hs,
-                               Vec9& psi) const {
-  psi.setZero();
-  for (int k = 0; k < el.num_hinges; ++k) psi(k) = hs[el.hinge[k]].psi;
+Vector3d BendingEnergy::curvature(const Element& el, const HingeValues& hs) const {
+  Vector3d kappa = Vector3d::Zero();
+  for (int k = 0; k < el.num_hinges; ++k) kappa += hs.psi[el.hinge[k]] * el.L.col(k);
+  return kappa;
 }
 
-double BendingEnergy::moments(const std::vector<HingeState>& hs, std::vector<double>& m) const {
+double BendingEnergy::moments(const HingeValues& hs, std::vector<double>& m) const {
+  // dE_f/dpsi = L^T AC L psi: kappa = L psi (3), s = AC kappa (3), then L^T s.
   m.assign(hinges_.size(), 0.0);
   double E = 0.0;
-  Vec9 psi;
   for (const Element& el : elements_) {
-    gather_psi(el, hs, psi);
-    const Vec9 Kp = el.K.lazyProduct(psi);  // coefficient-based: Eigen's gemv was 4-6 % of a run
-    E += 0.5 * psi.dot(Kp);
-    for (int k = 0; k < el.num_hinges; ++k) m[el.hinge[k]] += Kp(k);
+    const Vector3d kappa = curvature(el, hs);
+    const Vector3d s = el.AC * kappa;
+    E += 0.5 * kappa.dot(s);
+    for (int k = 0; k < el.num_hinges; ++k) m[el.hinge[k]] += el.L.col(k).dot(s);
   }
   return E;
 }
 
 double BendingEnergy::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_x(x);
-  std::vector<HingeState> hs;
+  HingeValues hs;
   eval_hinges(x.data(), false, hs);
   double E = 0.0;
-  Vec9 psi;
   for (const Element& el : elements_) {
-    gather_psi(el, hs, psi);
-    E += 0.5 * psi.dot(el.K.lazyProduct(psi));
+    const Vector3d kappa = curvature(el, hs);
+    E += 0.5 * kappa.dot(el.AC * kappa);
   }
   return E;
 }
@@ -544,35 +545,36 @@ void BendingEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (grad.size() != x.size())
     throw InvalidInput("bending energy", {Violation{"grad", std::to_string(grad.size()) + " entries",
                                                     "must match x (" + std::to_string(x.size()) + ")"}});
-  std::vector<HingeState> hs;
+  HingeValues hs;
   eval_hinges(x.data(), true, hs);
   std::vector<double> m;
   moments(hs, m);
   for (int e : interior_) {
-    const double w = m[e] * hs[e].dps;
+    const double w = m[e] * hs.dps[e];
     for (int k = 0; k < 4; ++k)
-      grad.segment<3>(3 * hinges_[e].node[k]) += w * hs[e].grad.segment<3>(3 * k);
+      grad.segment<3>(3 * hinges_[e].node[k]) += w * hs.grad[e].segment<3>(3 * k);
   }
 }
 
-void BendingEnergy::hinge_jacobian(const Element& el, const std::vector<HingeState>& hs,
+void BendingEnergy::hinge_jacobian(const Element& el, const HingeValues& hs,
                                    Mat36x9& J) const {
   // Column k: d psi_k / dx over the element's node slots (psi = g(theta/2), chain rule).
   J.setZero();
   for (int k = 0; k < el.num_hinges; ++k) {
-    const HingeState& s = hs[el.hinge[k]];
-    for (int q = 0; q < 4; ++q) J.block<3, 1>(3 * el.slot[k][q], k) = s.dps * s.grad.segment<3>(3 * q);
+    const int e = el.hinge[k];
+    for (int q = 0; q < 4; ++q) J.block<3, 1>(3 * el.slot[k][q], k) = hs.dps[e] * hs.grad[e].segment<3>(3 * q);
   }
 }
 
 void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
                                 bool project_psd) const {
   check_x(x);
-  std::vector<HingeState> hs;
+  HingeValues hs;
   eval_hinges(x.data(), true, hs);
   std::vector<double> m;
   if (!project_psd) moments(hs, m);
   Mat36x9 J;
+  Eigen::Matrix<double, 36, 3> JL;
   Mat36 H;
   Vec12 gth;
   Mat12 hth;
@@ -580,19 +582,20 @@ void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Trip
   for (const Element& el : elements_) {
     const int nn = el.num_nodes;
     hinge_jacobian(el, hs, J);
+    // J K J^T = (J L^T) AC (J L^T)^T
+    JL.topRows(3 * nn).noalias() = J.topRows(3 * nn) * el.L.transpose();
     H.topLeftCorner(3 * nn, 3 * nn).noalias() =
-        J.topRows(3 * nn) * el.K * J.topRows(3 * nn).transpose();
+        JL.topRows(3 * nn) * el.AC * JL.topRows(3 * nn).transpose();
     if (!project_psd) {
       // + m_e d2psi_e/dx2 = m_e (d2ps grad grad^T + dps hess theta) for the owned hinges.
       for (int o = 0; o < el.num_owned; ++o) {
         const int k = el.owned[o], e = el.hinge[k];
         const Hinge& h = hinges_[e];
-        const HingeState& s = hs[e];
         Vector3d p[4];
         for (int q = 0; q < 4; ++q) p[q] = Eigen::Map<const Vector3d>(x.data() + 3 * h.node[q]);
         double theta;
         hinge_angle(p[0], p[1], p[2], p[3], &theta, &gth, &hth);  // succeeded in eval_hinges
-        const double w1 = m[e] * s.dps, w2 = m[e] * s.d2ps;
+        const double w1 = m[e] * hs.dps[e], w2 = m[e] * hs.d2ps[e];
         for (int q = 0; q < 4; ++q)
           for (int r = 0; r < 4; ++r)
             H.block<3, 3>(3 * el.slot[k][q], 3 * el.slot[k][r]) +=
@@ -615,37 +618,28 @@ void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Trip
 void BendingEnergy::add_hessian_node_blocks(const Eigen::Ref<const Eigen::VectorXd>& x,
                                             Triplets& hess) const {
   check_x(x);
-  std::vector<HingeState> hs;
+  HingeValues hs;
   eval_hinges(x.data(), true, hs);
   std::vector<double> acc(9 * static_cast<size_t>(num_nodes_), 0.0);  // per node, col-major
-  // Diagonal 3x3 blocks of the Gauss-Newton Hessian J K J^T: J_a K J_a^T per node slot a.
-  // Row block J_a of the element's 36 x 9 hinge Jacobian (hinge_jacobian) is non-zero only
-  // in the columns of the hinges that move node a (a few of the 9), so the block is summed
-  // over those: J_a K J_a^T = sum_{k,l} K_kl j_ak j_al^T with j_ak = dpsi_k/dx_a. Measured on
-  // a 50 x 50 cloth: 9-10 ms per call with the dense 3 x 9 products, 3.7-4.6 ms this way.
-  int count[kMaxNodes];
-  int col[kMaxNodes][kMaxHinges];
-  Vector3d j[kMaxNodes][kMaxHinges];
+  // Diagonal 3x3 blocks of the Gauss-Newton Hessian J K J^T: J_a K J_a^T per node slot a,
+  // J_a the 3 x 9 row block of node a in the element's hinge Jacobian (hinge_jacobian),
+  // non-zero only in the columns of the hinges that move node a (a few of the 9). With
+  // K = L^T AC L: J_a K J_a^T = G_a^T AC G_a, G_a = L J_a^T = sum_k L_k j_ak^T (3 x 3),
+  // j_ak = dpsi_k/dx_a. Measured on a 50 x 50 cloth: 9-10 ms per call with the dense 3 x 9
+  // products, 2.5 ms summing K_kl j_ak j_al^T over hinge pairs, less this way.
+  Matrix3d G[kMaxNodes];
   for (const Element& el : elements_) {
     const int nn = el.num_nodes;
-    for (int a = 0; a < nn; ++a) count[a] = 0;
+    for (int a = 0; a < nn; ++a) G[a].setZero();
     for (int k = 0; k < el.num_hinges; ++k) {
-      const HingeState& s = hs[el.hinge[k]];
-      for (int q = 0; q < 4; ++q) {
-        const int a = el.slot[k][q];
-        col[a][count[a]] = k;
-        j[a][count[a]++] = s.dps * s.grad.segment<3>(3 * q);
-      }
+      const int e = el.hinge[k];
+      const Vector3d Lk = hs.dps[e] * el.L.col(k);
+      for (int q = 0; q < 4; ++q)
+        G[el.slot[k][q]].noalias() += Lk * hs.grad[e].segment<3>(3 * q).transpose();
     }
-    for (int a = 0; a < nn; ++a) {
-      Matrix3d B = Matrix3d::Zero();
-      for (int p = 0; p < count[a]; ++p) {
-        Vector3d w = Vector3d::Zero();  // sum_l K_kl j_al
-        for (int r = 0; r < count[a]; ++r) w += el.K(col[a][p], col[a][r]) * j[a][r];
-        B.noalias() += j[a][p] * w.transpose();
-      }
-      Eigen::Map<Matrix3d>(acc.data() + 9 * el.node[a]) += B;
-    }
+    for (int a = 0; a < nn; ++a)
+      Eigen::Map<Matrix3d>(acc.data() + 9 * el.node[a]).noalias() +=
+          G[a].transpose() * (el.AC * G[a]);
   }
   hess.reserve(hess.size() + acc.size());
   for (int v = 0; v < num_nodes_; ++v)
@@ -655,14 +649,10 @@ void BendingEnergy::add_hessian_node_blocks(const Eigen::Ref<const Eigen::Vector
 
 Eigen::MatrixX3d BendingEnergy::curvatures(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_x(x);
-  std::vector<HingeState> hs;
+  HingeValues hs;
   eval_hinges(x.data(), false, hs);
   Eigen::MatrixX3d k(elements_.size(), 3);
-  Vec9 psi;
-  for (size_t f = 0; f < elements_.size(); ++f) {
-    gather_psi(elements_[f], hs, psi);
-    k.row(f) = (elements_[f].L * psi).transpose();
-  }
+  for (size_t f = 0; f < elements_.size(); ++f) k.row(f) = curvature(elements_[f], hs).transpose();
   return k;
 }
 

@@ -87,7 +87,6 @@ class BendingEnergy : public EnergyTerm {
   static constexpr int kMaxNodes = 12;   // element stencil: nodes
   static constexpr int kMaxHinges = 9;   // element stencil: interior edges (hinges)
   using Vec9 = Eigen::Matrix<double, 9, 1>;
-  using Mat9 = Eigen::Matrix<double, 9, 9>;
   using Mat3x9 = Eigen::Matrix<double, 3, 9>;
   using Vec36 = Eigen::Matrix<double, 36, 1>;
   using Mat36 = Eigen::Matrix<double, 36, 36>;
@@ -112,22 +111,28 @@ class BendingEnergy : public EnergyTerm {
     int num_owned = 0;
     int block[kMaxNodes * kMaxNodes];  // node pair (a, b) -> index into the block pattern
     Mat3x9 L;                  // psi (local hinges) -> kappa Voigt, 1/m
-    Mat9 K;                    // A * L^T C_B L, J: E_f = 1/2 psi^T K psi
+    // A_f C_B, N*m^3: E_f = 1/2 kappa^T AC kappa = 1/2 psi^T K psi with K = L^T AC L. The
+    // products go through L and AC (rank 3) rather than the 9 x 9 K: a third of the memory
+    // streamed per element and fewer operations in every pass.
+    Eigen::Matrix3d AC;
   };
-  // Per-call hinge values: psi, dpsi/dtheta, d2psi/dtheta2 and dtheta/dx (a, b, c, d).
-  struct HingeState {
-    double psi = 0, dps = 0, d2ps = 0;
-    Vec12 grad;  // set for interior edges when gradients are asked for
+  // Per-call hinge values, per mesh edge (struct of arrays: the element passes read psi
+  // alone): psi, dpsi/dtheta, d2psi/dtheta2 and, when gradients are asked for,
+  // dtheta/dx (a, b, c, d).
+  struct HingeValues {
+    std::vector<double> psi, dps, d2ps;
+    std::vector<Vec12> grad;
   };
 
   // Fills psi (and with `grad`, dps, d2ps, dtheta/dx) of every hinge; throws SimulationError
   // on a collapsed or non-finite hinge.
-  void eval_hinges(const double* x, bool grad, std::vector<HingeState>& hs) const;
-  void gather_psi(const Element& e, const std::vector<HingeState>& hs, Vec9& psi) const;
+  void eval_hinges(const double* x, bool grad, HingeValues& hs) const;
+  // kappa_f = L psi of element e (Voigt, 1/m).
+  Eigen::Vector3d curvature(const Element& e, const HingeValues& hs) const;
   // J = d psi / dx of the element's hinges (36 x 9, zero beyond its nodes and hinges).
-  void hinge_jacobian(const Element& e, const std::vector<HingeState>& hs, Mat36x9& J) const;
+  void hinge_jacobian(const Element& e, const HingeValues& hs, Mat36x9& J) const;
   // m_e = dE/dpsi_e summed over the elements, #hinges.
-  double moments(const std::vector<HingeState>& hs, std::vector<double>& m) const;
+  double moments(const HingeValues& hs, std::vector<double>& m) const;
   void check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const;
 
   int num_nodes_;

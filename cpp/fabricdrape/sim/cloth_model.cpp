@@ -259,36 +259,43 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>& v,
                         const std::vector<PosedObstacle>& obstacles,
                         Eigen::Ref<Eigen::VectorXd> F, Eigen::VectorXd* contact_force,
-                        const SelfContactCandidates* sc) const {
-  // F = -dE/dx for the conservative terms
-  Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
-  membrane_->add_gradient(x, grad);
-  bending_->add_gradient(x, grad);
-  gravity_->add_gradient(x, grad);
-  SelfContactCandidates own;
-  if (self_contact_ && !sc) {
-    self_contact_->candidates(x, own);
-    sc = &own;
-  }
-  if (self_contact_) self_contact_->add_gradient(x, *sc, grad);
-  F = -grad;
-  if (self_contact_ && self_damping_->active()) {  // the pairs' damping and friction
-    std::vector<SelfContactKinematics> pairs;
-    self_contact_->kinematics(x, *sc, pairs);
-    self_damping_->add_force(v, pairs, F);
-  }
-  // damping: -alpha M v and the membrane strain-rate term
-  F.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
-  if (options_.damping.membrane_beta_s > 0)
-    membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, F);
-  if (!obstacles.empty()) {
-    Eigen::VectorXd fc;
-    contact_forces(x, v, obstacles, fc);
-    F += fc;
-    if (contact_force) *contact_force = std::move(fc);
-  } else if (contact_force) {
-    contact_force->setZero(x.size());
-  }
+                        const SelfContactCandidates* sc, TaskPair* lanes) const {
+  // Bending (a hinge angle per edge: the costliest elastic term) into its own gradient, on
+  // the helper lane when there is one; subtracted last either way, so the sum is the same.
+  Eigen::VectorXd grad_bending = Eigen::VectorXd::Zero(x.size());
+  const auto bending = [&] { bending_->add_gradient(x, grad_bending); };
+  const auto rest = [&] {
+    // F = -dE/dx for the conservative terms
+    Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
+    membrane_->add_gradient(x, grad);
+    gravity_->add_gradient(x, grad);
+    SelfContactCandidates own;
+    if (self_contact_ && !sc) {
+      self_contact_->candidates(x, own);
+      sc = &own;
+    }
+    if (self_contact_) self_contact_->add_gradient(x, *sc, grad);
+    F = -grad;
+    if (self_contact_ && self_damping_->active()) {  // the pairs' damping and friction
+      std::vector<SelfContactKinematics> pairs;
+      self_contact_->kinematics(x, *sc, pairs);
+      self_damping_->add_force(v, pairs, F);
+    }
+    // damping: -alpha M v and the membrane strain-rate term
+    F.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
+    if (options_.damping.membrane_beta_s > 0)
+      membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, F);
+    if (!obstacles.empty()) {
+      Eigen::VectorXd fc;
+      contact_forces(x, v, obstacles, fc);
+      F += fc;
+      if (contact_force) *contact_force = std::move(fc);
+    } else if (contact_force) {
+      contact_force->setZero(x.size());
+    }
+  };
+  run_pair(lanes, rest, bending);
+  F -= grad_bending;
 }
 
 void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -426,32 +433,40 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& v,
                            const std::vector<PosedObstacle>& obstacles, Triplets& K,
                            Triplets& C, JacobianKind kind,
-                           const SelfContactCandidates* sc) const {
+                           const SelfContactCandidates* sc, TaskPair* lanes) const {
   const bool newton = kind != JacobianKind::exact;
   const bool membrane_terms = kind != JacobianKind::newton_without_membrane;
   const bool psd = newton || options_.project_psd;
-  // Hessians of the conservative terms; K = -H.
-  Triplets H;
-  H.reserve(static_cast<size_t>(mesh_.num_triangles()) * (newton ? 81 + 108 : 81 + 324) +
-            9 * masses_.size());
-  if (membrane_terms) {
-    if (newton)
-      membrane_->add_newton_hessian(x, H);  // PSD by construction (membrane.hpp)
-    else
-      membrane_->add_hessian(x, H, psd);
-  }
-  if (newton)
-    bending_->add_hessian_node_blocks(x, H);
-  else
-    bending_->add_hessian(x, H, psd);
-  const ContactBarrier b = barrier(obstacles);
+  // Hessians of the conservative terms; K = -H. Bending's (its node blocks alone in the
+  // Newton form) go into their own list, on the helper lane when there is one, and are
+  // appended after the membrane's either way, so K is the same list with or without lanes.
+  Triplets H, H_bending;
+  const auto bending = [&] {
+    if (newton) {
+      H_bending.reserve(9 * masses_.size());
+      bending_->add_hessian_node_blocks(x, H_bending);
+    } else {
+      H_bending.reserve(static_cast<size_t>(mesh_.num_triangles()) * 324);
+      bending_->add_hessian(x, H_bending, psd);
+    }
+  };
   std::vector<NodeContact> cs;
   std::vector<BodyVertexBarrier> bvs;
   std::vector<std::vector<BodyVertexPair>> bv_pairs;
   std::vector<std::vector<BodyEdgePair>> be_pairs;
-  if (!obstacles.empty()) {
+  Triplets H_contact;
+  const ContactBarrier b = barrier(obstacles);
+  const auto rest = [&] {
+    H.reserve(static_cast<size_t>(mesh_.num_triangles()) * 81);
+    if (membrane_terms) {
+      if (newton)
+        membrane_->add_newton_hessian(x, H);  // PSD by construction (membrane.hpp)
+      else
+        membrane_->add_hessian(x, H, psd);
+    }
+    if (obstacles.empty()) return;
     b.contacts(x, cs);  // once for the barrier, friction and damping
-    b.add_hessian(cs, H, psd);
+    b.add_hessian(cs, H_contact, psd);
     // inside the 1-ring pattern: a pair couples only the nodes of one triangle
     bvs = body_vertex_barriers(obstacles);
     bv_pairs.resize(bvs.size());
@@ -460,16 +475,18 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
     BodyEdgeCandidates edge_cand;
     for (size_t i = 0; i < bvs.size(); ++i) {
       bvs[i].barrier.candidates(x, cand);
-      bvs[i].barrier.add_hessian(x, cand, H, psd);
+      bvs[i].barrier.add_hessian(x, cand, H_contact, psd);
       bvs[i].edges.candidates(x, edge_cand);
-      bvs[i].edges.add_hessian(x, edge_cand, H, psd);  // an edge's two nodes share a triangle
+      bvs[i].edges.add_hessian(x, edge_cand, H_contact, psd);  // an edge's nodes share a triangle
       bvs[i].edges.active_pairs(x, edge_cand, be_pairs[i]);
       bvs[i].barrier.active_pairs(x, cand, bv_pairs[i]);
     }
-  }
+  };
+  run_pair(lanes, rest, bending);
   K.clear();
-  K.reserve(H.size() + 18 * masses_.size());
-  for (const auto& t : H) K.emplace_back(t.row(), t.col(), -t.value());
+  K.reserve(H.size() + H_bending.size() + H_contact.size() + 18 * masses_.size());
+  for (const Triplets* part : {&H, &H_bending, &H_contact})
+    for (const auto& t : *part) K.emplace_back(t.row(), t.col(), -t.value());
   C.clear();
   for (int i = 0; i < num_nodes(); ++i)
     for (int r = 0; r < 3; ++r)
@@ -528,15 +545,19 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
 
 ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
                                    const std::vector<PosedObstacle>& obstacles,
-                                   const SelfContactCandidates* sc) const {
+                                   const SelfContactCandidates* sc, TaskPair* lanes) const {
   ClothEnergies e;
-  e.membrane_J = membrane_->value(x);
-  e.bending_J = bending_->value(x);
-  e.gravity_J = gravity_->value(x);
-  e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
-  for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
-    e.contact_J += bv.barrier.value(x) + bv.edges.value(x);
-  if (self_contact_) e.self_contact_J = sc ? self_contact_->value(x, *sc) : self_contact_->value(x);
+  const auto bending = [&] { e.bending_J = bending_->value(x); };
+  const auto rest = [&] {
+    e.membrane_J = membrane_->value(x);
+    e.gravity_J = gravity_->value(x);
+    e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
+    for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
+      e.contact_J += bv.barrier.value(x) + bv.edges.value(x);
+    if (self_contact_)
+      e.self_contact_J = sc ? self_contact_->value(x, *sc) : self_contact_->value(x);
+  };
+  run_pair(lanes, rest, bending);
   return e;
 }
 

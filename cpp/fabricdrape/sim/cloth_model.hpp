@@ -15,6 +15,7 @@
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 #include "fabricdrape/collision/ccd.hpp"
+#include "fabricdrape/common/task_pair.hpp"
 #include "fabricdrape/contact/body_vertex_contact.hpp"
 #include "fabricdrape/contact/body_edge_contact.hpp"
 #include "fabricdrape/contact/body_edge_damping.hpp"
@@ -258,11 +259,15 @@ class ClothModel {
   /// Total force on the nodes (3 #V, N), written into F. Requires admissible(x).
   /// If `contact_force_N` is given, the per-node contact + friction force (3 #V, N) is
   /// written there too (for reactions on the obstacle bodies).
+  /// `lanes`: with a helper thread, the bending force is computed on it beside the rest
+  /// (the result is the same bit for bit with or without lanes; the same for jacobians()
+  /// and energies()).
   void forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
               const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
               const std::vector<PosedObstacle>& obstacles, Eigen::Ref<Eigen::VectorXd> F_N,
               Eigen::VectorXd* contact_force_N = nullptr,
-              const SelfContactCandidates* self_candidates = nullptr) const;
+              const SelfContactCandidates* self_candidates = nullptr,
+              TaskPair* lanes = nullptr) const;
 
   /// Contact (barrier) + friction + contact damping force of `obstacles` on the nodes
   /// (3 #V, N), into `out`: the node contacts' and, with body-vertex contact, the mesh-body
@@ -291,13 +296,15 @@ class ClothModel {
                  const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                  const std::vector<PosedObstacle>& obstacles, Triplets& K, Triplets& C,
                  JacobianKind kind = JacobianKind::exact,
-                 const SelfContactCandidates* self_candidates = nullptr) const;
+                 const SelfContactCandidates* self_candidates = nullptr,
+                 TaskPair* lanes = nullptr) const;
 
   /// Potential energies by term, J. `self_candidates`: broad-phase candidates valid at x
   /// (as in forces()); nullptr runs the self-contact broad phase here.
   ClothEnergies energies(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                          const std::vector<PosedObstacle>& obstacles,
-                         const SelfContactCandidates* self_candidates = nullptr) const;
+                         const SelfContactCandidates* self_candidates = nullptr,
+                         TaskPair* lanes = nullptr) const;
 
  private:
   ClothMesh mesh_;

@@ -110,7 +110,8 @@ double ClothProblem::total_energy_J(const SimTK::State& s,
                                     double& scale_J) const {
   const SelfContactCandidateCache* cache = scene_.cloth().self_candidate_cache(s);
   const ClothEnergies e =
-      scene_.model().energies(x, obstacles, cache ? &cache->candidates : nullptr);
+      scene_.model().energies(x, obstacles, cache ? &cache->candidates : nullptr,
+                              scene_.cloth().lanes());
   const double kinetic_J = 0.5 * v.cwiseProduct(masses3_).dot(v);
   scale_J = kinetic_J + e.membrane_J + e.bending_J + std::abs(e.contact_J) +
             std::abs(e.self_contact_J) + floor_J_;
@@ -181,8 +182,6 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
   // The membrane's terms go straight into the block pattern (MembraneAssembly): measured on
   // Example 1's 50 x 50 cloth, one Newton Jacobian took 37-40 ms through triplets and
   // 24 ms this way (membrane 12 ms of it, bending's node blocks 9-10 ms).
-  scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton_without_membrane);
-  jacobian_contact_stiffness_ = contact_stiffness(work_);
   // Friction and the damping's position dependence make K and C slightly non-symmetric.
   // The Newton matrix only has to approximate the true one (the residual is exact), and the
   // symmetric part keeps the reduced system for a symmetric LDL^T, measured several times
@@ -192,12 +191,15 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
   // Self-contact pairs couple nodes outside the 1-ring: those entries come back in
   // outside_ and are added as a small symmetric sparse matrix (the Newton matrix's pattern
   // then changes with the pairs, and the factorisation redoes its analysis).
+  // The membrane's terms (written into K and C) and the other terms' triplets are made
+  // side by side when the cloth has a helper thread (ClothSubsystem::set_threads), and
+  // the triplets are added after the membrane's blocks either way.
   outside_.clear();
   outside_C_.clear();
   pattern_.set_zero(K);
   pattern_.set_zero(C);
-  if (pattern_.add(K_, K, K_cache_, &outside_) && pattern_.add(C_, C, C_cache_, &outside_C_)) {
-    const ClothModel& model = scene_.model();
+  const ClothModel& model = scene_.model();
+  const auto membrane = [&] {
     // The strain-rate damping enters through its velocity Jacobian only: its position
     // Jacobian Dx (the damping force's change with geometry at the current strain rates) is
     // non-symmetric and indefinite, and its symmetric part made the Newton matrix worse, not
@@ -206,6 +208,13 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
     // 1,840 steps, is within the spread of whole runs, docs/engine.md). The residual is exact
     // either way.
     membrane_assembly_.add(x, v, model.options().damping.membrane_beta_s, true, false, K, C);
+  };
+  const auto others = [&] {
+    scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton_without_membrane);
+    jacobian_contact_stiffness_ = contact_stiffness(work_);
+  };
+  run_pair(scene_.cloth().lanes(), others, membrane);
+  if (pattern_.add(K_, K, K_cache_, &outside_) && pattern_.add(C_, C, C_cache_, &outside_C_)) {
     pattern_.symmetrize(K);
     pattern_.symmetrize(C);
     add_symmetric_part(outside_, K);

@@ -99,7 +99,10 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     return out;
   }
 
-  std::vector<SimTK::SpatialVec> reactions(const SimTK::State& s) const {
+  // `contact_all`: the contact force of all obstacles at s (3 #V, N), if the caller has it
+  // (forces() does): with one obstacle that is its force, and is not computed again.
+  std::vector<SimTK::SpatialVec> reactions(const SimTK::State& s,
+                                           const Eigen::VectorXd* contact_all = nullptr) const {
     const std::vector<PosedObstacle> all = posed(s);
     const SimTK::SimbodyMatterSubsystem& matter = getMultibodySystem().getMatterSubsystem();
     std::vector<SimTK::SpatialVec> out(all.size(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
@@ -109,7 +112,10 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     for (size_t k = 0; k < all.size(); ++k) {
       // The contact and friction force of obstacle k alone: the total force against just
       // this obstacle minus the obstacle-free force.
-      model_->contact_forces(xs, vs, {all[k]}, fc);
+      if (contact_all && all.size() == 1)
+        fc = *contact_all;
+      else
+        model_->contact_forces(xs, vs, {all[k]}, fc);
       const Eigen::Vector3d p_GB =
           to_eigen(matter.getMobilizedBody(obstacles_[k].body).getBodyTransform(s).p());
       Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
@@ -128,11 +134,13 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     Eigen::VectorXd& F = SimTK::Value<Eigen::VectorXd>::updDowncast(updCacheEntry(s, forces_)).upd();
     F.resize(n());
     const std::vector<PosedObstacle> obst = posed(s);
-    model_->forces(x(s), v(s), obst, F, nullptr, self_candidates(s));
+    Eigen::VectorXd contact;
+    model_->forces(x(s), v(s), obst, F, obstacles_.empty() ? nullptr : &contact,
+                   self_candidates(s), lanes_.get());
     if (!obstacles_.empty()) {
       SimTK::Vector_<SimTK::SpatialVec>& body_forces =
           getMultibodySystem().updRigidBodyForces(s, SimTK::Stage::Dynamics);
-      const std::vector<SimTK::SpatialVec> r = reactions(s);
+      const std::vector<SimTK::SpatialVec> r = reactions(s, &contact);
       for (size_t k = 0; k < r.size(); ++k) body_forces[obstacles_[k].body] += r[k];
     }
     return 0;
@@ -155,11 +163,19 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
   }
 
   SimTK::Real calcPotentialEnergy(const SimTK::State& s) const override {
-    return model_->energies(x(s), posed(s)).total_J();
+    return model_->energies(x(s), posed(s), nullptr, lanes_.get()).total_J();
+  }
+
+  // The lanes of this subsystem's evaluations (null: serial). Shared by clones, which is
+  // safe: TaskPair runs a call serially while another is in progress.
+  TaskPair* lanes() const { return lanes_.get(); }
+  void set_threads(int threads) {
+    lanes_ = threads == 1 ? nullptr : std::make_shared<TaskPair>(threads);
   }
 
  private:
   std::shared_ptr<const ClothModel> model_;
+  std::shared_ptr<TaskPair> lanes_;
   Eigen::VectorXd x0_, v0_;
   std::vector<ObstacleBinding> obstacles_;
   mutable SimTK::ZIndex z_;  // topology-stage indices (Simbody's idiom for subsystems)
@@ -237,8 +253,17 @@ const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {
 void ClothSubsystem::calc_jacobians(const SimTK::State& s, Triplets& K, Triplets& C,
                                     JacobianKind kind) const {
   const ClothGuts& g = cloth_guts(*this);
-  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C, kind, g.self_candidates(s));
+  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C, kind, g.self_candidates(s),
+                    g.lanes());
 }
+
+void ClothSubsystem::set_threads(int threads) {
+  if (threads != 1 && threads != 2)
+    throw InvalidInput("cloth subsystem", {{"threads", std::to_string(threads), "must be 1 or 2"}});
+  static_cast<ClothGuts&>(updSubsystemGuts()).set_threads(threads);
+}
+
+TaskPair* ClothSubsystem::lanes() const { return cloth_guts(*this).lanes(); }
 
 std::vector<SimTK::SpatialVec> ClothSubsystem::obstacle_reactions(const SimTK::State& s) const {
   return cloth_guts(*this).reactions(s);

@@ -43,6 +43,15 @@ class ClothSubsystem : public SimTK::ForceSubsystem {
   const ClothModel& model() const;
   const std::vector<ObstacleBinding>& obstacles() const;
 
+  /// Threads of the cloth's evaluations: 1 (serial, the default) or 2 (forces, Jacobians
+  /// and energies split in two halves, bending on a helper thread; results bit-identical to
+  /// serial). Throws InvalidInput for other values. Call before evaluating; not while
+  /// another thread evaluates this subsystem.
+  void set_threads(int threads);
+  /// The helper of set_threads(2), for callers that split their own work the same way (the
+  /// Newton matrix assembly of ClothProblem); null when serial.
+  TaskPair* lanes() const;
+
   /// Positions (3 #V, m) and velocities (3 #V, m/s) held in `state`.
   Eigen::VectorXd positions(const SimTK::State& state) const;
   Eigen::VectorXd velocities(const SimTK::State& state) const;

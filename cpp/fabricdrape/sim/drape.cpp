@@ -1,6 +1,7 @@
 #include "fabricdrape/sim/drape.hpp"
 
 #include <cmath>
+#include <thread>
 
 #include "fabricdrape/collision/body_cloth_intersection.hpp"
 #include "fabricdrape/collision/self_intersection.hpp"
@@ -95,6 +96,11 @@ void Drape::check_body_start(const std::vector<PosedObstacle>& obstacles,
 }
 
 Drape::Drape(Scene& scene, DrapeOptions options) : scene_(scene), options_(std::move(options)) {
+  if (options_.threads < 0 || options_.threads > 2)
+    throw InvalidInput("drape options", {{"threads", std::to_string(options_.threads),
+                                          "must be 0 (automatic), 1 or 2"}});
+  scene_.set_threads(options_.threads != 0 ? options_.threads
+                                           : (std::thread::hardware_concurrency() >= 2 ? 2 : 1));
   SimTK::State s0 = scene_.initial_state();
   const ClothSubsystem& cloth = scene_.cloth();
   const Eigen::VectorXd x0 = cloth.positions(s0), v0 = cloth.velocities(s0);

@@ -60,6 +60,11 @@ struct DrapeOptions {
   /// ClothModelOptions::body_edge_contact off such a state can hold body-edge crossings
   /// (the default shawl had 21 crossing triangle pairs at 2 s without the edge pairs).
   bool check_body_start = true;
+  /// Threads of the cloth's force, Jacobian and energy evaluations
+  /// (ClothSubsystem::set_threads): 1 or 2; 0 = 2 when the machine has at least two
+  /// hardware threads, else 1. The trajectory is the same bit for bit whatever the count.
+  /// Use 1 when running several drapes side by side (parameter sweeps).
+  int threads = 0;
 };
 
 /// Rest criteria: the cloth is at rest when both hold.

@@ -39,6 +39,8 @@ class Scene {
   const SimTK::MultibodySystem& system() const { return *system_; }
   SimTK::SimbodyMatterSubsystem& matter() { return *matter_; }
   const ClothSubsystem& cloth() const { return *cloth_; }
+  /// ClothSubsystem::set_threads (1 or 2).
+  void set_threads(int threads) { cloth_->set_threads(threads); }
   const ClothModel& model() const { return cloth_->model(); }
   /// True once initial_state() was called: no obstacle may be added any more.
   bool finalised() const { return finalised_; }

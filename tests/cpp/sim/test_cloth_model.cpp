@@ -48,6 +48,13 @@ State contact_state(const ClothModel& m, unsigned seed) {
   return s;
 }
 
+Eigen::VectorXd flat_x(const ClothModel& m) {
+  const Eigen::MatrixX3d X = horizontal_sheet(m.mesh().pattern_uv_m(), 0.0);
+  Eigen::VectorXd x(3 * X.rows());
+  for (Eigen::Index i = 0; i < X.rows(); ++i) x.segment<3>(3 * i) = X.row(i).transpose();
+  return x;
+}
+
 Eigen::MatrixXd dense(const Triplets& t, Eigen::Index n) {
   Eigen::SparseMatrix<double> S(n, n);
   S.setFromTriplets(t.begin(), t.end());
@@ -279,4 +286,67 @@ TEST(ClothModel, SelfCollisionRefusesRestMeshFinerThanTheContactReach) {
   ClothModelOptions off;
   off.self_collision = false;
   EXPECT_NO_THROW(ClothModel(make_rectangle(0.01, 0.01, 11, 11), {Fabric(test::seed_table1())}, off));
+}
+
+TEST(ClothModel, EvaluationsWithAHelperThreadAreBitIdenticalToSerial) {
+  // Bending on the helper lane, the rest on the caller: forces, both Jacobian forms and the
+  // energies must not depend on whether the helper exists (same values bit for bit, same
+  // triplet order), on a crumpled contact state with self-collision on.
+  const ClothModel m = cloth(9, 0.3);
+  const State s = contact_state(m, 7);
+  ASSERT_TRUE(m.admissible(s.x, s.obstacles));
+  TaskPair lanes(2);
+  const Eigen::Index n = s.x.size();
+  Eigen::VectorXd F1(n), F2(n), fc1, fc2;
+  m.forces(s.x, s.v, s.obstacles, F1, &fc1);
+  m.forces(s.x, s.v, s.obstacles, F2, &fc2, nullptr, &lanes);
+  EXPECT_EQ(F1, F2);
+  EXPECT_EQ(fc1, fc2);
+  EXPECT_GT(fc1.norm(), 0.0);  // the state is in contact
+  for (JacobianKind kind : {JacobianKind::exact, JacobianKind::newton, JacobianKind::newton_without_membrane}) {
+    Triplets K1, C1, K2, C2;
+    m.jacobians(s.x, s.v, s.obstacles, K1, C1, kind);
+    m.jacobians(s.x, s.v, s.obstacles, K2, C2, kind, nullptr, &lanes);
+    ASSERT_EQ(K1.size(), K2.size());
+    ASSERT_EQ(C1.size(), C2.size());
+    for (size_t i = 0; i < K1.size(); ++i) {
+      ASSERT_EQ(K1[i].row(), K2[i].row());
+      ASSERT_EQ(K1[i].col(), K2[i].col());
+      ASSERT_EQ(K1[i].value(), K2[i].value()) << i;
+    }
+    for (size_t i = 0; i < C1.size(); ++i) ASSERT_EQ(C1[i].value(), C2[i].value()) << i;
+  }
+  const ClothEnergies e1 = m.energies(s.x, s.obstacles), e2 = m.energies(s.x, s.obstacles, nullptr, &lanes);
+  EXPECT_EQ(e1.bending_J, e2.bending_J);
+  EXPECT_EQ(e1.total_J(), e2.total_J());
+  EXPECT_GT(e1.bending_J, 0.0);  // the crumpled state exercises the helper's term
+}
+
+TEST(ClothModel, AnErrorOnTheHelperThreadReachesTheCaller) {
+  // A collapsed hinge (two nodes at one point) makes bending throw on the helper lane; the
+  // caller sees the same SimulationError as without lanes, and the lanes stay usable.
+  const ClothModel m = cloth(5, 0.1);
+  Eigen::VectorXd x = flat_x(m);
+  x.segment<3>(3 * 6) = x.segment<3>(3 * 7);
+  const Eigen::VectorXd v = Eigen::VectorXd::Zero(x.size());
+  TaskPair lanes(2);
+  Eigen::VectorXd F(x.size());
+  std::string serial, parallel;
+  try {
+    m.forces(x, v, {}, F);
+  } catch (const SimulationError& e) {
+    serial = e.what();
+  }
+  try {
+    m.forces(x, v, {}, F, nullptr, nullptr, &lanes);
+  } catch (const SimulationError& e) {
+    parallel = e.what();
+  }
+  EXPECT_FALSE(serial.empty());
+  EXPECT_EQ(serial, parallel);
+  const Eigen::VectorXd x0 = flat_x(m);
+  Eigen::VectorXd F1(x.size()), F2(x.size());
+  m.forces(x0, v, {}, F1);
+  m.forces(x0, v, {}, F2, nullptr, nullptr, &lanes);
+  EXPECT_EQ(F1, F2);
 }

@@ -311,3 +311,41 @@ TEST(Drape, StartWithABoxEdgeThroughAClothTriangleIsRefused) {
   clear.add_fixed_obstacle(box, at(-0.1, 0.0, -0.1));
   EXPECT_NO_THROW(Drape{clear});
 }
+
+TEST(Drape, TrajectoryDoesNotDependOnTheThreadCount) {
+  // The same drape (self-collision on, landing on a sphere) with threads = 1 and 2: every
+  // accepted state and the step statistics are identical, bit for bit.
+  auto model = small_cloth(9, 0.3);
+  const Eigen::VectorXd x0 = flat(*model, 0.12);
+  std::vector<Eigen::VectorXd> finals;
+  std::vector<long> steps;
+  for (int threads : {1, 2}) {
+    Scene scene(model, x0);
+    scene.add_fixed_obstacle(Sphere{0.1}, at(0, 0, 0));
+    DrapeOptions opt;
+    opt.threads = threads;
+    Drape drape(scene, opt);
+    drape.advance_to(0.3);
+    ASSERT_EQ(scene.cloth().lanes() != nullptr, threads == 2);
+    finals.push_back(drape.x());
+    steps.push_back(drape.stats().steps);
+  }
+  EXPECT_GT(steps[0], 20);
+  EXPECT_EQ(steps[0], steps[1]);
+  EXPECT_EQ(finals[0], finals[1]);
+  EXPECT_LT(finals[0].maxCoeff(), 0.3);  // it fell and is on the sphere
+}
+
+TEST(Drape, ThreadCountOtherThanAutomaticOneOrTwoIsRefused) {
+  auto model = small_cloth(3, 0.2);
+  Scene scene(model, flat(*model, 0.5));
+  DrapeOptions opt;
+  opt.threads = 3;
+  try {
+    Drape drape(scene, opt);
+    FAIL();
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("threads = 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be 0 (automatic), 1 or 2"), std::string::npos) << e.what();
+  }
+}

@@ -1,0 +1,87 @@
+#include "fabricdrape/common/task_pair.hpp"
+
+#include <chrono>
+#include <string>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define FABRICDRAPE_PAUSE() _mm_pause()
+#else
+#define FABRICDRAPE_PAUSE() ((void)0)
+#endif
+
+namespace fabricdrape {
+namespace {
+
+// How long the helper spins for the next task before it sleeps on the condition variable.
+// A cloth evaluation pair comes every 1-5 ms in a drape (a linear solve or a factorisation
+// lies between two); waking a sleeping thread costs tens of microseconds on a virtual
+// machine, spinning that long costs nothing the process needs (the caller is busy with its
+// own half or the solve).
+constexpr std::chrono::microseconds kHelperSpin{200};
+
+}  // namespace
+
+TaskPair::TaskPair(int threads) {
+  if (threads != 1 && threads != 2)
+    throw InvalidInput("TaskPair", {{"threads", std::to_string(threads), "must be 1 or 2"}});
+  if (threads == 2) helper_ = std::thread([this] { helper_loop(); });
+}
+
+TaskPair::~TaskPair() {
+  if (!helper_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lk(m_);
+    stop_.store(true);
+  }
+  cv_.notify_one();
+  helper_.join();
+}
+
+void TaskPair::post(void (*call)(void*), void* arg) {
+  call_ = call;
+  arg_ = arg;
+  error_ = nullptr;
+  {
+    std::lock_guard<std::mutex> lk(m_);
+    posted_.fetch_add(1, std::memory_order_release);
+  }
+  if (sleeping_.load()) cv_.notify_one();
+}
+
+std::exception_ptr TaskPair::wait() {
+  const unsigned target = posted_.load(std::memory_order_relaxed);
+  for (int spins = 0; done_.load(std::memory_order_acquire) != target; ++spins) {
+    if (spins < 4096)
+      FABRICDRAPE_PAUSE();
+    else
+      std::this_thread::yield();  // the helper was descheduled: let it run
+  }
+  return error_;
+}
+
+void TaskPair::helper_loop() {
+  unsigned seen = 0;
+  for (;;) {
+    const auto spin_end = std::chrono::steady_clock::now() + kHelperSpin;
+    while (posted_.load(std::memory_order_acquire) == seen && !stop_.load()) {
+      FABRICDRAPE_PAUSE();
+      if (std::chrono::steady_clock::now() > spin_end) {
+        std::unique_lock<std::mutex> lk(m_);
+        sleeping_.store(true);
+        cv_.wait(lk, [&] { return posted_.load() != seen || stop_.load(); });
+        sleeping_.store(false);
+      }
+    }
+    if (stop_.load()) return;
+    seen = posted_.load(std::memory_order_acquire);
+    try {
+      call_(arg_);
+    } catch (...) {
+      error_ = std::current_exception();
+    }
+    done_.store(seen, std::memory_order_release);
+  }
+}
+
+}  // namespace fabricdrape

@@ -1,0 +1,100 @@
+// Two tasks at once: one on the calling thread, one on a persistent helper thread.
+//
+// The cloth's force and Jacobian evaluations split into two independent halves of similar
+// cost (bending on one side; membrane, contact and damping on the other), each writing its
+// own output. A persistent helper avoids the cost of starting a thread per evaluation
+// (thousands of evaluations per second of simulated time); it spins briefly for the next
+// task and then sleeps, so an idle TaskPair costs no CPU.
+//
+// Results do not depend on the thread count: a TaskPair without a helper runs the same two
+// tasks one after the other, and the caller combines their outputs in the same order either
+// way, so parallel and serial runs are bit-identical.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <type_traits>
+
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+
+/// Runs pairs of tasks, the second on a helper thread when there is one. Not copyable.
+/// run() may be called from any thread; a call made while another is in progress (or from
+/// inside a task) runs both of its tasks on its own thread.
+class FABRICDRAPE_COMMON_API TaskPair {
+ public:
+  /// `threads`: 1 = no helper (both tasks on the caller), 2 = one helper thread.
+  /// Throws InvalidInput for any other value.
+  explicit TaskPair(int threads);
+  ~TaskPair();
+  TaskPair(const TaskPair&) = delete;
+  TaskPair& operator=(const TaskPair&) = delete;
+
+  /// 1 or 2, as constructed.
+  int threads() const { return helper_.joinable() ? 2 : 1; }
+
+  /// Runs `here()` on the calling thread and `there()` on the helper (or after `here()` on
+  /// the caller without one), and returns when both are done. An exception from either is
+  /// rethrown here after both have finished (here's first if both throw).
+  template <class Here, class There>
+  void run(Here&& here, There&& there) {
+    using Fn = std::remove_reference_t<There>;  // keeps const: called as it was passed
+    auto call = [](void* f) { (*static_cast<Fn*>(f))(); };
+    run_erased(here, call, const_cast<void*>(static_cast<const void*>(&there)));
+  }
+
+ private:
+  template <class Here>
+  void run_erased(Here& here, void (*call)(void*), void* arg) {
+    bool idle = false;
+    if (!helper_.joinable() || !busy_.compare_exchange_strong(idle, true)) {
+      here();
+      call(arg);
+      return;
+    }
+    struct Release {
+      std::atomic<bool>& b;
+      ~Release() { b.store(false); }
+    } release{busy_};
+    post(call, arg);
+    std::exception_ptr mine;
+    try {
+      here();
+    } catch (...) {
+      mine = std::current_exception();
+    }
+    std::exception_ptr theirs = wait();
+    if (mine) std::rethrow_exception(mine);
+    if (theirs) std::rethrow_exception(theirs);
+  }
+  void post(void (*call)(void*), void* arg);  // hands the task to the helper
+  std::exception_ptr wait();                  // until the helper is done; its exception
+  void helper_loop();
+
+  std::atomic<bool> busy_{false};  // a run() with the helper is in progress
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::atomic<unsigned> posted_{0}, done_{0};  // task generations
+  std::atomic<bool> sleeping_{false}, stop_{false};
+  void (*call_)(void*) = nullptr;
+  void* arg_ = nullptr;
+  std::exception_ptr error_;
+  std::thread helper_;
+};
+
+/// lanes->run(here, there), or here() then there() when `lanes` is null.
+template <class Here, class There>
+void run_pair(TaskPair* lanes, Here&& here, There&& there) {
+  if (lanes) {
+    lanes->run(here, there);
+  } else {
+    here();
+    there();
+  }
+}
+
+}  // namespace fabricdrape
