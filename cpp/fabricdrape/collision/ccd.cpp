@@ -77,21 +77,20 @@ void check_ccd_inputs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Vecto
   vl.throw_if_any();
 }
 
-/// Additive CCD of every listed pair (pairs sharing a node skipped): the smallest time of
-/// impact, or 1. Inputs checked by the caller.
-double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                   const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
-                   const std::vector<std::array<int, 2>>& point_triangle,
-                   const std::vector<std::array<int, 2>>& edge_edge, const CcdOptions& options,
-                   CcdPair* limiting) {
-  if (limiting) *limiting = CcdPair{};
+/// Additive CCD of the listed pairs of one kind (point-triangle, or edge-edge when `ee`;
+/// pairs sharing a node skipped): the smallest time of impact, or 1, and its pair in
+/// `limiting` (left as it is when none comes before 1). Inputs checked by the caller.
+double trace_kind(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                  const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                  const std::vector<std::array<int, 2>>& pairs, bool ee,
+                  const CcdOptions& options, CcdPair& limiting) {
   const Eigen::MatrixX3i& F = mesh.triangles();
   const Eigen::MatrixX2i& E = mesh.edges();
   const auto P0 = [&](int i) { return Vector3d(x0.segment<3>(3 * i)); };
   const auto P1 = [&](int i) { return Vector3d(x1.segment<3>(3 * i)); };
   double t = 1.0;
   const double eta = options.conservative_rescaling;
-  const auto run = [&](const int (&nodes)[4], bool ee) {
+  const auto run = [&](const int (&nodes)[4]) {
     Vector12d x, dx;
     for (int k = 0; k < 4; ++k) {
       x.segment<3>(3 * k) = P0(nodes[k]);
@@ -106,28 +105,52 @@ double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd
           std::string("max_safe_fraction: the start state x0 already has ") +
           (ee ? "edges (" : "node ") + std::to_string(nodes[0]) +
           (ee ? "-" + std::to_string(nodes[1]) + ") and (" : " and triangle (") +
-          std::to_string(ee ? nodes[2] : nodes[1]) + "-" + std::to_string(ee ? nodes[3] : nodes[2]) +
+          std::to_string(nodes[ee ? 2 : 1]) + "-" + std::to_string(nodes[ee ? 3 : 2]) +
           (ee ? "" : "-" + std::to_string(nodes[3])) + ") at distance " + format_number(d0) +
           " m <= min_separation_m = " + format_number(min_separation_m) + " m");
     // Only pairs that could end before the current minimum matter: tmax = t.
     const double toi = additive_ccd(x, dx, ee, min_separation_m, t, eta, options.max_iterations);
     if (toi <= t) {
       t = toi;
-      if (limiting) *limiting = CcdPair{ee, {{nodes[0], nodes[1], nodes[2], nodes[3]}}};
+      limiting = CcdPair{ee, {{nodes[0], nodes[1], nodes[2], nodes[3]}}};
     }
   };
-  for (const auto& [v, f] : point_triangle) {
-    if (F(f, 0) == v || F(f, 1) == v || F(f, 2) == v) continue;
-    const int nodes[4] = {v, F(f, 0), F(f, 1), F(f, 2)};
-    run(nodes, false);
-  }
-  for (const auto& [a, b] : edge_edge) {
-    const int nodes[4] = {E(a, 0), E(a, 1), E(b, 0), E(b, 1)};
-    if (nodes[0] == nodes[2] || nodes[0] == nodes[3] || nodes[1] == nodes[2] || nodes[1] == nodes[3])
-      continue;
-    run(nodes, true);
+  for (const auto& [p, q] : pairs) {
+    if (ee) {
+      const int nodes[4] = {E(p, 0), E(p, 1), E(q, 0), E(q, 1)};
+      if (nodes[0] == nodes[2] || nodes[0] == nodes[3] || nodes[1] == nodes[2] ||
+          nodes[1] == nodes[3])
+        continue;
+      run(nodes);
+    } else {
+      if (F(q, 0) == p || F(q, 1) == p || F(q, 2) == p) continue;
+      const int nodes[4] = {p, F(q, 0), F(q, 1), F(q, 2)};
+      run(nodes);
+    }
   }
   return t;
+}
+
+/// Additive CCD of every listed pair: the smallest time of impact, or 1. The two kinds run
+/// side by side with `lanes`; the result and `limiting` are those of one pass over the
+/// point-triangle pairs and then the edge-edge pairs (a later pair at an equal or earlier
+/// time takes over): the minimum does not depend on the order, and an edge-edge pair found
+/// before 1 at a time <= the point-triangle minimum would have taken over in that pass too.
+/// The first pair already too close at x0 throws, point-triangle pairs first.
+double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                   const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                   const std::vector<std::array<int, 2>>& point_triangle,
+                   const std::vector<std::array<int, 2>>& edge_edge, const CcdOptions& options,
+                   CcdPair* limiting, TaskPair* lanes) {
+  CcdPair pt_pair, ee_pair;
+  double t_pt = 1.0, t_ee = 1.0;
+  run_pair(
+      lanes,
+      [&] { t_pt = trace_kind(mesh, x0, x1, min_separation_m, point_triangle, false, options, pt_pair); },
+      [&] { t_ee = trace_kind(mesh, x0, x1, min_separation_m, edge_edge, true, options, ee_pair); });
+  const bool ee_wins = ee_pair.nodes[0] >= 0 && t_ee <= t_pt;
+  if (limiting) *limiting = ee_wins ? ee_pair : pt_pair;
+  return std::min(t_pt, t_ee);
 }
 
 }  // namespace
@@ -170,7 +193,7 @@ double edge_edge_safe_fraction(const Vector12d& x0, const Vector12d& dx,
 
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
-                         const CcdOptions& options, CcdPair* limiting) {
+                         const CcdOptions& options, CcdPair* limiting, TaskPair* lanes) {
   check_ccd_inputs(mesh, x0, x1, min_separation_m, options);
   const int nv = mesh.num_nodes();
   const Eigen::MatrixX3i& F = mesh.triangles();
@@ -198,22 +221,30 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
     }
     eb[e].inflate(r);
   }
-  std::vector<std::pair<int, int>> pairs;
+  // The two broad phases side by side with `lanes` (each fills its own list).
   std::vector<std::array<int, 2>> pt, ee;
-  overlapping_box_pairs(vb, fb, pairs);
-  pt.reserve(pairs.size());
-  for (const auto& [v, f] : pairs) pt.push_back({v, f});
-  overlapping_box_pairs(eb, pairs);
-  ee.reserve(pairs.size());
-  for (const auto& [a, b] : pairs) ee.push_back({a, b});
-  return trace_pairs(mesh, x0, x1, min_separation_m, pt, ee, options, limiting);
+  run_pair(
+      lanes,
+      [&] {
+        std::vector<std::pair<int, int>> pairs;
+        overlapping_box_pairs(vb, fb, pairs);
+        pt.reserve(pairs.size());
+        for (const auto& [v, f] : pairs) pt.push_back({v, f});
+      },
+      [&] {
+        std::vector<std::pair<int, int>> pairs;
+        overlapping_box_pairs(eb, pairs);
+        ee.reserve(pairs.size());
+        for (const auto& [a, b] : pairs) ee.push_back({a, b});
+      });
+  return trace_pairs(mesh, x0, x1, min_separation_m, pt, ee, options, limiting, lanes);
 }
 
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                          const std::vector<std::array<int, 2>>& point_triangle,
                          const std::vector<std::array<int, 2>>& edge_edge,
-                         const CcdOptions& options, CcdPair* limiting) {
+                         const CcdOptions& options, CcdPair* limiting, TaskPair* lanes) {
   check_ccd_inputs(mesh, x0, x1, min_separation_m, options);
   const int nv = mesh.num_nodes();
   const long nf = mesh.triangles().rows(), ne = mesh.edges().rows();
@@ -227,7 +258,8 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
       throw InvalidInput("max_safe_fraction",
                          {{"edge_edge", "(" + std::to_string(a) + ", " + std::to_string(b) + ")",
                            "edges must be in [0, #E)"}});
-  return trace_pairs(mesh, x0, x1, min_separation_m, point_triangle, edge_edge, options, limiting);
+  return trace_pairs(mesh, x0, x1, min_separation_m, point_triangle, edge_edge, options, limiting,
+                     lanes);
 }
 
 }  // namespace fabricdrape

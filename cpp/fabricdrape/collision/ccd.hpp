@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "fabricdrape/cloth/cloth_mesh.hpp"
+#include "fabricdrape/common/task_pair.hpp"
 
 namespace fabricdrape {
 
@@ -54,9 +55,12 @@ struct CcdOptions {
 /// SimulationError naming the pair when x0 itself has a pair at distance <= min_separation_m
 /// (then no t > 0 is safe).
 /// `limiting`, if given, receives the pair that sets the result (nodes[0] = -1 when 1).
+/// `lanes`: with a helper thread, the edge-edge pairs (broad and narrow phase) run on it
+/// beside the point-triangle pairs; the result and `limiting` are the same as without.
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
-                         const CcdOptions& options = {}, CcdPair* limiting = nullptr);
+                         const CcdOptions& options = {}, CcdPair* limiting = nullptr,
+                         TaskPair* lanes = nullptr);
 
 /// Additive CCD of one point-triangle pair moving linearly from (p0, t0, t1, t2) by
 /// displacements (dp, dt0, dt1, dt2) (12-vectors in that order, m): the largest fraction in
@@ -83,6 +87,7 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                          const std::vector<std::array<int, 2>>& point_triangle,
                          const std::vector<std::array<int, 2>>& edge_edge,
-                         const CcdOptions& options = {}, CcdPair* limiting = nullptr);
+                         const CcdOptions& options = {}, CcdPair* limiting = nullptr,
+                         TaskPair* lanes = nullptr);
 
 }  // namespace fabricdrape

@@ -14,11 +14,14 @@ namespace fabricdrape {
 namespace {
 
 // How long the helper spins for the next task before it sleeps on the condition variable.
-// A cloth evaluation pair comes every 1-5 ms in a drape (a linear solve or a factorisation
-// lies between two); waking a sleeping thread costs tens of microseconds on a virtual
-// machine, spinning that long costs nothing the process needs (the caller is busy with its
-// own half or the solve).
-constexpr std::chrono::microseconds kHelperSpin{200};
+// In a drape the evaluations come in bursts separated by a factorisation (4 ms on a 50 x 50
+// cloth) or a linear solve (0.3 ms), during which the caller is busy and the helper would
+// otherwise sleep; waking a sleeping thread was measured at 85-120 us on this 2-core
+// virtual machine (against 2-9 us when it spins), for evaluations of 0.6-1.5 ms. Spinning
+// 5 ms keeps it awake across a factorisation (Intel's OpenMP runtime spins 200 ms by
+// default, KMP_BLOCKTIME). A machine shared by several drapes should run them with
+// threads = 1.
+constexpr std::chrono::microseconds kHelperSpin{5000};
 
 }  // namespace
 

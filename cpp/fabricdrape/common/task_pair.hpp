@@ -3,8 +3,8 @@
 // The cloth's force and Jacobian evaluations split into two independent halves of similar
 // cost (bending on one side; membrane, contact and damping on the other), each writing its
 // own output. A persistent helper avoids the cost of starting a thread per evaluation
-// (thousands of evaluations per second of simulated time); it spins briefly for the next
-// task and then sleeps, so an idle TaskPair costs no CPU.
+// (thousands of evaluations per second of simulated time); it spins for the next task for
+// up to 5 ms (task_pair.cpp) and then sleeps, so an idle TaskPair costs no CPU.
 //
 // Results do not depend on the thread count: a TaskPair without a helper runs the same two
 // tasks one after the other, and the caller combines their outputs in the same order either

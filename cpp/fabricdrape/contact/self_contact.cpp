@@ -65,13 +65,14 @@ bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen
 }
 
 void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
-                                           SelfContactCandidateCache& cache) const {
+                                           SelfContactCandidateCache& cache,
+                                           TaskPair* lanes) const {
   check_size(x);
   if (!(cache.margin_m > 0) || !std::isfinite(cache.margin_m))
     throw InvalidInput("SelfContactCandidateCache",
                        {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
   if (covers(cache, x)) return;
-  candidates(x, cache.candidates, cache.margin_m);
+  candidates(x, cache.candidates, cache.margin_m, lanes);
   cache.x_ref_m = x;
   ++cache.rebuilds;
 }
@@ -85,7 +86,8 @@ bool SelfContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
 }
 
 void SelfContactBarrier::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
-                                    SelfContactCandidates& out, double extra_margin_m) const {
+                                    SelfContactCandidates& out, double extra_margin_m,
+                                    TaskPair* lanes) const {
   check_size(x);
   for (Eigen::Index i = 0; i < x.size(); ++i)
     if (!std::isfinite(x[i]))
@@ -114,17 +116,25 @@ void SelfContactBarrier::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
     eb[e].extend(x.segment<3>(3 * E_(e, 1)));
     eb[e].inflate(r);
   }
-  std::vector<std::pair<int, int>> pairs;
-  overlapping_box_pairs(vb, fb, pairs);
-  out.point_triangle.reserve(pairs.size());
-  for (const auto& [v, f] : pairs)
-    if (F_(f, 0) != v && F_(f, 1) != v && F_(f, 2) != v) out.point_triangle.push_back({v, f});
-  overlapping_box_pairs(eb, pairs);
-  out.edge_edge.reserve(pairs.size());
-  for (const auto& [a, b] : pairs) {
-    const int a0 = E_(a, 0), a1 = E_(a, 1), b0 = E_(b, 0), b1 = E_(b, 1);
-    if (a0 != b0 && a0 != b1 && a1 != b0 && a1 != b1) out.edge_edge.push_back({a, b});
-  }
+  // The two broad phases side by side with `lanes` (each fills its own list).
+  run_pair(
+      lanes,
+      [&] {
+        std::vector<std::pair<int, int>> pairs;
+        overlapping_box_pairs(vb, fb, pairs);
+        out.point_triangle.reserve(pairs.size());
+        for (const auto& [v, f] : pairs)
+          if (F_(f, 0) != v && F_(f, 1) != v && F_(f, 2) != v) out.point_triangle.push_back({v, f});
+      },
+      [&] {
+        std::vector<std::pair<int, int>> pairs;
+        overlapping_box_pairs(eb, pairs);
+        out.edge_edge.reserve(pairs.size());
+        for (const auto& [a, b] : pairs) {
+          const int a0 = E_(a, 0), a1 = E_(a, 1), b0 = E_(b, 0), b1 = E_(b, 1);
+          if (a0 != b0 && a0 != b1 && a1 != b0 && a1 != b1) out.edge_edge.push_back({a, b});
+        }
+      });
 }
 
 namespace {

@@ -62,6 +62,7 @@
 #include <string>
 #include <vector>
 
+#include "fabricdrape/common/task_pair.hpp"
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
 #include "fabricdrape/energy/energy_term.hpp"
@@ -176,13 +177,14 @@ class SelfContactBarrier : public EnergyTerm {
                    Triplets& hess, bool project_psd) const;
 
   /// Broad phase at x (3 #V, m; must be finite, else InvalidInput naming the first bad entry),
-  /// boxes inflated by an extra `extra_margin_m` / 2.
+  /// boxes inflated by an extra `extra_margin_m` / 2. `lanes`: with a helper thread, the
+  /// edge-edge broad phase runs on it beside the point-triangle one (same result).
   void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, SelfContactCandidates& out,
-                  double extra_margin_m = 0.0) const;
+                  double extra_margin_m = 0.0, TaskPair* lanes = nullptr) const;
   /// Makes cache.candidates valid at x (3 #V, m, finite): reuses them while every node is
   /// within margin/2 (per coordinate) of cache.x_ref_m, else runs the broad phase at x.
   void update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
-                         SelfContactCandidateCache& cache) const;
+                         SelfContactCandidateCache& cache, TaskPair* lanes = nullptr) const;
   /// admissible() with candidates valid at x.
   bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c) const;
   /// Every pair with 0 < gap < dhat, appended to `out` (cleared first).

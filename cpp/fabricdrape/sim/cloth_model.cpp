@@ -161,7 +161,7 @@ bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                  const Eigen::Ref<const Eigen::VectorXd>& x1,
                                  const std::vector<PosedObstacle>& at_start,
                                  const std::vector<PosedObstacle>& at_end,
-                                 const SelfContactCandidateCache* cache) const {
+                                 const SelfContactCandidateCache* cache, TaskPair* lanes) const {
   if (!at_end.empty() &&
       first_unsafe_obstacle_path(x0, x1, at_start, at_end, contact_.thickness_m) >= 0)
     return false;
@@ -180,13 +180,13 @@ bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
       return false;  // x0 itself has a vertex (edge) within the thickness of a triangle (edge)
     }
   }
-  return self_safe_fraction(x0, x1, cache) >= 1.0;
+  return self_safe_fraction(x0, x1, cache, nullptr, lanes) >= 1.0;
 }
 
 double ClothModel::self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                       const Eigen::Ref<const Eigen::VectorXd>& x1,
                                       const SelfContactCandidateCache* cache,
-                                      CcdPair* limiting) const {
+                                      CcdPair* limiting, TaskPair* lanes) const {
   if (!self_contact_) return 1.0;
   // Verlet candidates valid at both ends are valid along the segment (self_contact.hpp)
   // and hold every pair within thickness + dhat there: the CCD needs no broad phase. The
@@ -194,8 +194,8 @@ double ClothModel::self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x
   if (cache && covers(*cache, x0) && covers(*cache, x1))
     return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(),
                              cache->candidates.point_triangle, cache->candidates.edge_edge, {},
-                             limiting);
-  return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(), {}, limiting);
+                             limiting, lanes);
+  return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(), {}, limiting, lanes);
 }
 
 std::string ClothModel::path_refusal(const Eigen::Ref<const Eigen::VectorXd>& x0,

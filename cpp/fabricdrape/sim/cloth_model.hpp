@@ -226,11 +226,13 @@ class ClothModel {
   /// end (a moving obstacle is traced in its own frame).
   /// `self_cache`: Verlet candidates; when they cover both x0 and x1 (covers()), the
   /// self-contact CCD traces only their pairs instead of running its own broad phase.
+  /// `lanes`: the self-contact CCD's edge-edge half on the helper thread (same result).
   bool path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                        const Eigen::Ref<const Eigen::VectorXd>& x1_m,
                        const std::vector<PosedObstacle>& obstacles_at_start,
                        const std::vector<PosedObstacle>& obstacles_at_end,
-                       const SelfContactCandidateCache* self_cache = nullptr) const;
+                       const SelfContactCandidateCache* self_cache = nullptr,
+                       TaskPair* lanes = nullptr) const;
   /// The fraction t in (0, 1] of the straight step x0 -> x1 (3 #V each, m) along which no
   /// pair of the cloth closes to within 10 % of its gap at x0 (max_safe_fraction with the
   /// self-contact thickness); 1 without self-collision. `self_cache` as in path_admissible.
@@ -239,7 +241,7 @@ class ClothModel {
   double self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                             const Eigen::Ref<const Eigen::VectorXd>& x1_m,
                             const SelfContactCandidateCache* self_cache = nullptr,
-                            CcdPair* limiting = nullptr) const;
+                            CcdPair* limiting = nullptr, TaskPair* lanes = nullptr) const;
   /// Why path_admissible(x0, x1, ...) refuses the step, for messages: the first check that
   /// fails, naming the node and obstacle, the body vertex and cloth triangle, the body edge
   /// and cloth edge, or the cloth pair, with the safe fraction of the step where it is

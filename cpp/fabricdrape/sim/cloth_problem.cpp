@@ -77,7 +77,8 @@ bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>&
     }
     if (scene_.model().path_admissible(accepted_x_, x, accepted_obstacles_,
                                        scene_.cloth().posed_obstacles(work_),
-                                       scene_.cloth().self_candidate_cache(work_)))
+                                       scene_.cloth().self_candidate_cache(work_),
+                                       scene_.cloth().lanes()))
       return energy_admissible(x, v);
   } catch (const SimulationError& e) {
     refuse(e.what());

@@ -63,7 +63,7 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     if (!xs.allFinite()) return nullptr;  // the model then runs (and reports) its own checks
     SelfContactCandidateCache& c =
         SimTK::Value<SelfContactCandidateCache>::updDowncast(updCacheEntry(s, self_cache_)).upd();
-    self->update_candidates(xs, c);
+    self->update_candidates(xs, c, lanes_.get());
     return &c;
   }
   // Self-contact candidates valid at the positions of `s`, or null without self-collision.

@@ -159,3 +159,47 @@ TEST(Ccd, BadInputsAreRefused) {
     EXPECT_EQ(e.violations().size(), 3u);
   }
 }
+
+TEST(Ccd, HelperThreadGivesTheSameFractionAndLimitingPair) {
+  // The random steps above, with and without a helper thread for the edge-edge half, and
+  // with and without a broad phase: the same t and the same limiting pair, bit for bit,
+  // with both kinds of pair limiting in some steps.
+  const ClothMesh a = make_rectangle(0.03, 0.03, 4, 4), b = make_rectangle(0.02, 0.02, 3, 3);
+  const ClothMesh m = test::two_sheets(a, b);
+  TaskPair lanes(2);
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> U(-1, 1), H(0.002, 0.006);
+  const double xi = 1e-3;
+  int limited_by[2] = {0, 0};
+  std::vector<std::array<int, 2>> all_pt, all_ee;  // every pair: candidates without a broad phase
+  for (int v = 0; v < m.num_nodes(); ++v)
+    for (int f = 0; f < m.num_triangles(); ++f) all_pt.push_back({v, f});
+  for (int e = 0; e < m.num_edges(); ++e)
+    for (int g = e + 1; g < m.num_edges(); ++g) all_ee.push_back({e, g});
+  for (int trial = 0; trial < 60; ++trial) {
+    Eigen::VectorXd x0(3 * m.num_nodes());
+    for (int i = 0; i < a.num_nodes(); ++i)
+      x0.segment<3>(3 * i) = Vector3d(a.pattern_uv_m()(i, 0), 0.0005 * U(rng), a.pattern_uv_m()(i, 1));
+    const double y = H(rng);
+    for (int i = 0; i < b.num_nodes(); ++i)
+      x0.segment<3>(3 * (a.num_nodes() + i)) =
+          Vector3d(0.005 + b.pattern_uv_m()(i, 0), y + 0.0003 * U(rng), 0.005 + b.pattern_uv_m()(i, 1));
+    if (!(min_distance(m, x0) > xi)) continue;
+    Eigen::VectorXd x1 = x0;
+    for (int i = 0; i < m.num_nodes(); ++i) x1.segment<3>(3 * i) += 0.015 * Vector3d(U(rng), U(rng), U(rng));
+    CcdPair p1, p2, p3, p4;
+    const double t1 = max_safe_fraction(m, x0, x1, xi, {}, &p1);
+    const double t2 = max_safe_fraction(m, x0, x1, xi, {}, &p2, &lanes);
+    const double t3 = max_safe_fraction(m, x0, x1, xi, all_pt, all_ee, {}, &p3);
+    const double t4 = max_safe_fraction(m, x0, x1, xi, all_pt, all_ee, {}, &p4, &lanes);
+    EXPECT_EQ(t1, t2) << trial;
+    EXPECT_EQ(t3, t4) << trial;
+    EXPECT_EQ(p1.edge_edge, p2.edge_edge) << trial;
+    EXPECT_EQ(p1.nodes, p2.nodes) << trial;
+    EXPECT_EQ(p3.edge_edge, p4.edge_edge) << trial;
+    EXPECT_EQ(p3.nodes, p4.nodes) << trial;
+    if (t1 < 1.0) ++limited_by[p1.edge_edge ? 1 : 0];
+  }
+  EXPECT_GT(limited_by[0], 2);  // point-triangle pairs limit some steps
+  EXPECT_GT(limited_by[1], 2);  // and edge-edge pairs others
+}

@@ -439,3 +439,32 @@ TEST(SelfContact, CcdOverCachedCandidatesEqualsTheBroadPhaseCcd) {
   EXPECT_THROW(max_safe_fraction(c.mesh, c.x, c.x, B.thickness_m(), {{c.mesh.num_nodes(), 0}}, {}),
                InvalidInput);
 }
+
+TEST(SelfContact, BroadPhaseWithAHelperThreadGivesTheSameCandidates) {
+  // The crumpled sheet above: candidates() and update_candidates() with the edge-edge broad
+  // phase on a helper thread give the same lists, in the same order.
+  const ClothMesh m = make_rectangle(0.012, 0.012, 7, 7);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  Eigen::VectorXd x(3 * m.num_nodes());
+  place(m, 0, 0, 0, 0, x);
+  for (int i = 0; i < m.num_nodes(); ++i) x[3 * i + 1] += 0.4e-3 * U(rng);
+  SelfContactParameters P;
+  P.thickness_m = 0.2e-3;
+  P.dhat_m = 1.5e-3;
+  const SelfContactBarrier B(m, m.lumped_masses_kg({test::kCrumpledRho}), P);
+  TaskPair lanes(2);
+  SelfContactCandidates serial, parallel;
+  B.candidates(x, serial, 1e-3);
+  B.candidates(x, parallel, 1e-3, &lanes);
+  EXPECT_GT(serial.point_triangle.size(), 50u);
+  EXPECT_GT(serial.edge_edge.size(), 50u);
+  EXPECT_EQ(serial.point_triangle, parallel.point_triangle);
+  EXPECT_EQ(serial.edge_edge, parallel.edge_edge);
+  SelfContactCandidateCache c1, c2;
+  B.update_candidates(x, c1);
+  B.update_candidates(x, c2, &lanes);
+  EXPECT_EQ(c1.candidates.point_triangle, c2.candidates.point_triangle);
+  EXPECT_EQ(c1.candidates.edge_edge, c2.candidates.edge_edge);
+  EXPECT_EQ(c2.rebuilds, 1);
+}
