@@ -67,9 +67,11 @@ void TaskPair::helper_loop() {
   unsigned seen = 0;
   for (;;) {
     const auto spin_end = std::chrono::steady_clock::now() + kHelperSpin;
-    while (posted_.load(std::memory_order_acquire) == seen && !stop_.load()) {
+    for (unsigned spins = 1; posted_.load(std::memory_order_acquire) == seen && !stop_.load();
+         ++spins) {
       FABRICDRAPE_PAUSE();
-      if (std::chrono::steady_clock::now() > spin_end) {
+      // the clock every 64 pauses (a few microseconds): the spin stays a light load
+      if (spins % 64 == 0 && std::chrono::steady_clock::now() > spin_end) {
         std::unique_lock<std::mutex> lk(m_);
         sleeping_.store(true);
         cv_.wait(lk, [&] { return posted_.load() != seen || stop_.load(); });

@@ -189,13 +189,85 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
   Lx_.assign(9 * Li_.size(), 0.0);
   Dinv_.assign(9 * static_cast<size_t>(nn), 0.0);
   W_.assign(9 * static_cast<size_t>(nn), 0.0);
+  W1_.assign(9 * static_cast<size_t>(nn), 0.0);
   next_.assign(nn, 0);
-  head_.assign(nn, -1);
+  for (auto& h : head_) h.assign(nn, -1);
   link_.assign(nn, -1);
   y_.assign(3 * static_cast<size_t>(nn), 0.0);
+  plan_groups(parent);
 }
 
-bool BlockCholesky::factorize(const SparseMatrixD& A) {
+void BlockCholesky::plan_groups(const std::vector<int>& parent) {
+  // Work of each column's numeric step: one 3x3 block product per update it receives (a
+  // column k with a block in row j updates column j with its blocks from row j down) plus
+  // its own blocks' scaling. Then the work of every subtree (children precede parents).
+  const int nn = nodes_;
+  std::vector<double> work(nn, 0.0);
+  for (int k = 0; k < nn; ++k) {
+    work[k] += Lp_[k + 1] - Lp_[k];
+    for (int p = Lp_[k] + 1; p < Lp_[k + 1]; ++p) work[Li_[p]] += Lp_[k + 1] - p;
+  }
+  std::vector<double> sub = work;
+  std::vector<std::vector<int>> kids(nn);
+  std::vector<int> frontier;  // disjoint subtrees covering everything not in the top
+  for (int j = 0; j < nn; ++j) {
+    if (parent[j] >= 0) {
+      sub[parent[j]] += sub[j];
+      kids[parent[j]].push_back(j);
+    } else {
+      frontier.push_back(j);
+    }
+  }
+  double total = 0.0;
+  for (int r : frontier) total += sub[r];
+  // Subtree-to-thread mapping (the proportional mapping of parallel sparse Cholesky, for
+  // two threads; e.g. Pothen & Sun 1993): expand the heaviest subtree of the frontier (its
+  // root moves to the top, its children join the frontier) and pack the frontier greedily
+  // into two bins, heaviest first; keep the expansion with the smallest estimated time
+  // top + max(bin 0, bin 1). Stops when the top would exceed half the work.
+  std::vector<char> top(nn, 0);
+  std::vector<int> bin(nn, -1), best_bin;
+  std::vector<char> best_top;
+  double top_work = 0.0, best_time = 2.0 * total + 1.0;
+  std::array<double, 3> best_share{{1.0, 0.0, 0.0}};
+  for (int iter = 0; iter <= nn; ++iter) {
+    std::sort(frontier.begin(), frontier.end(), [&](int a, int b) {
+      return sub[a] != sub[b] ? sub[a] > sub[b] : a < b;
+    });
+    double load[2] = {0.0, 0.0};
+    for (int r : frontier) {
+      const int b = load[1] < load[0] ? 1 : 0;
+      bin[r] = b;
+      load[b] += sub[r];
+    }
+    const double time = top_work + std::max(load[0], load[1]);
+    if (time < best_time) {
+      best_time = time;
+      best_bin = bin;
+      best_top = top;
+      if (total > 0) best_share = {{load[0] / total, load[1] / total, top_work / total}};
+    }
+    if (frontier.empty() || top_work + work[frontier.front()] > 0.5 * total) break;
+    const int r = frontier.front();  // the heaviest subtree: split it
+    frontier.erase(frontier.begin());
+    top[r] = 1;
+    top_work += work[r];
+    bin[r] = -1;
+    for (int c : kids[r]) frontier.push_back(c);
+  }
+  // Every column below the top belongs to the bin of the frontier subtree that holds it
+  // (parents come after their children, so a descending pass sees the parent first).
+  std::vector<int> group(nn, 2);
+  for (int j = nn - 1; j >= 0; --j) {
+    if (best_top[j]) continue;
+    group[j] = best_bin[j] >= 0 ? best_bin[j] : group[parent[j]];
+  }
+  for (auto& g : group_cols_) g.clear();
+  for (int j = 0; j < nn; ++j) group_cols_[group[j]].push_back(j);
+  lane_work_ = best_share;
+}
+
+bool BlockCholesky::factorize(const SparseMatrixD& A, TaskPair* lanes) {
   factorized_ = false;
   if (A.rows() != 3 * static_cast<Eigen::Index>(nodes_) || A.cols() != A.rows() ||
       A.nonZeros() != a_nonzeros_ || a_nonzeros_ < 0) {
@@ -206,42 +278,53 @@ bool BlockCholesky::factorize(const SparseMatrixD& A) {
                              std::to_string(3 * nodes_) + ", " + std::to_string(a_nonzeros_) +
                              " stored entries)"}});
   }
-  const int nn = nodes_;
-  const int* Lp = Lp_.data();
-  const int* Li = Li_.data();
-  double* Lx = Lx_.data();
-  double* W = W_.data();
-  int* next = next_.data();
-  int* head = head_.data();
-  int* link = link_.data();
-
   // Values of A straight into L's blocks (blocks absent from A, i.e. fill, stay zero).
   std::fill(Lx_.begin(), Lx_.end(), 0.0);
   const double* Ax = A.valuePtr();
+  double* Lx = Lx_.data();
   const size_t ne = src_.size();
   for (size_t e = 0; e < ne; ++e) Lx[dst_[e]] = Ax[src_[e]];
-  std::fill(head_.begin(), head_.end(), -1);
+  for (auto& h : head_) std::fill(h.begin(), h.end(), -1);
+  bool ok[2] = {true, true};
+  run_pair(lanes, [&] { ok[0] = factor_group(0, W_.data()); },
+           [&] { ok[1] = factor_group(1, W1_.data()); });
+  if (!ok[0] || !ok[1] || !factor_group(2, W_.data())) return false;
+  factorized_ = true;
+  return true;
+}
 
+bool BlockCholesky::factor_group(int g, double* W) {
+  const int* Lp = Lp_.data();
+  const int* Li = Li_.data();
+  double* Lx = Lx_.data();
+  int* next = next_.data();
+  int* link = link_.data();
+  int* push = head_[g].data();  // lists this group's columns join
   // Left-looking block Cholesky (Davis 2006, sec. 4.8, with 3x3 blocks for scalars):
   //   L(j:n, j) = (A(j:n, j) - sum_{k<j, L(j,k)!=0} L(j:n, k) L(j, k)^T) L(j,j)^{-T}.
   // head[j] lists the columns k whose next unused block row is j (Liu's linked lists);
-  // next[k] is that block's position in column k.
-  for (int j = 0; j < nn; ++j) {
+  // next[k] is that block's position in column k. A subtree set's columns are updated only
+  // by its own columns (its list heads, head_[g]); a top column by columns of all three
+  // groups (the lists of the two sets end in the top).
+  const int first_list = g == 2 ? 0 : g, last_list = g == 2 ? 2 : g;
+  for (int j : group_cols_[g]) {
     const int p0 = Lp[j], p1 = Lp[j + 1];
     for (int p = p0; p < p1; ++p) std::copy_n(Lx + 9 * p, 9, W + 9 * Li[p]);
-    for (int k = head[j]; k != -1;) {
-      const int knext = link[k];
-      const int pos = next[k];  // Li[pos] == j
-      const int kend = Lp[k + 1];
-      const Mat3 LjkT = CMap3(Lx + 9 * pos).transpose();
-      for (int p = pos; p < kend; ++p) Map3(W + 9 * Li[p]).noalias() -= CMap3(Lx + 9 * p) * LjkT;
-      if (pos + 1 < kend) {
-        next[k] = pos + 1;
-        const int r = Li[pos + 1];
-        link[k] = head[r];
-        head[r] = k;
+    for (int list = first_list; list <= last_list; ++list) {
+      for (int k = head_[list][j]; k != -1;) {
+        const int knext = link[k];
+        const int pos = next[k];  // Li[pos] == j
+        const int kend = Lp[k + 1];
+        const Mat3 LjkT = CMap3(Lx + 9 * pos).transpose();
+        for (int p = pos; p < kend; ++p) Map3(W + 9 * Li[p]).noalias() -= CMap3(Lx + 9 * p) * LjkT;
+        if (pos + 1 < kend) {
+          next[k] = pos + 1;
+          const int r = Li[pos + 1];
+          link[k] = push[r];
+          push[r] = k;
+        }
+        k = knext;
       }
-      k = knext;
     }
     double* Ljj = Lx + 9 * p0;
     double* Dinv = Dinv_.data() + 9 * j;
@@ -251,11 +334,10 @@ bool BlockCholesky::factorize(const SparseMatrixD& A) {
     if (p0 + 1 < p1) {
       next[j] = p0 + 1;
       const int r = Li[p0 + 1];
-      link[j] = head[r];
-      head[r] = j;
+      link[j] = push[r];
+      push[r] = j;
     }
   }
-  factorized_ = true;
   return true;
 }
 

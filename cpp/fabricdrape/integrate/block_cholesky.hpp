@@ -20,8 +20,10 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <array>
 #include <vector>
 
+#include "fabricdrape/common/task_pair.hpp"
 #include "fabricdrape/integrate/export.hpp"
 
 namespace fabricdrape {
@@ -48,7 +50,15 @@ class FABRICDRAPE_CVODE_API BlockCholesky {
   /// n and number of stored entries, checked; same positions, not checked). Returns false
   /// (and leaves the object unable to solve) if A is not positive definite: a pivot that is
   /// not finite or not > 0. No heap allocation.
-  bool factorize(const SparseMatrixD& A);
+  /// The columns are factorised in three groups planned by analyze_pattern: two disjoint
+  /// sets of elimination subtrees (independent of each other: a column is updated only by
+  /// its descendants), then the columns above them. With `lanes` the two sets run side by
+  /// side; the arithmetic is the same either way, so the factor is bit-identical.
+  bool factorize(const SparseMatrixD& A, TaskPair* lanes = nullptr);
+
+  /// Estimated shares of the factorisation's work (block updates) in the two subtree sets
+  /// and in the columns above them (sum 1; {1, 0, 0} before analyze_pattern).
+  std::array<double, 3> lane_work_fractions() const { return lane_work_; }
 
   /// x = A^{-1} b (both n); requires a successful factorize(). Allocates the result.
   Eigen::VectorXd solve(const Eigen::Ref<const Eigen::VectorXd>& b) const;
@@ -77,7 +87,18 @@ class FABRICDRAPE_CVODE_API BlockCholesky {
   std::vector<int> src_, dst_;    // Lx_[dst_[e]] = A.valuePtr()[src_[e]]
   // Workspace of factorize (sized in analyze_pattern).
   std::vector<double> W_;         // dense block column accumulator, 9 doubles per node
-  std::vector<int> next_, head_, link_;
+  std::vector<int> next_, link_;
+  std::vector<int> head_[3];      // per column group: heads of Liu's update lists
+  std::vector<double> W1_;        // group 1's accumulator (group 0 and the top use W_)
+  std::vector<int> group_cols_[3];  // columns of the two subtree sets and of the top, ascending
+  std::array<double, 3> lane_work_{{1.0, 0.0, 0.0}};
+
+  // Splits the elimination tree (parent[j], -1 at a root) into the three column groups.
+  void plan_groups(const std::vector<int>& parent);
+  // Left-looking factorisation of the columns of group g (0, 1: a subtree set, reading and
+  // writing head_[g]; 2: the top, reading all three lists and writing head_[2]) with
+  // accumulator W. False at a pivot that is not > 0.
+  bool factor_group(int g, double* W);
   mutable std::vector<double> y_;  // solve workspace, n
   bool factorized_ = false;
 };

@@ -239,7 +239,8 @@ struct CvodeIntegrator::Impl {
     try {
       const double g = s->gamma_setup;
       // Singular A: recoverable, CVODE retries with a smaller step (smaller gamma).
-      return s->reduced.factorize(s->K, s->C, g, g * g, s->symmetric, s->own)
+      return s->reduced.factorize(s->K, s->C, g, g * g, s->symmetric, s->own,
+                                  s->problem.lanes())
                  ? SUNLS_SUCCESS
                  : SUNLS_PACKAGE_FAIL_REC;
     } catch (...) {

@@ -88,7 +88,7 @@ struct ImplicitEuler::Impl {
                     std::to_string(n) + " x " + std::to_string(n) + ")");
       const bool symmetric = problem.jacobians_symmetric() ||
                              (detail::is_symmetric(K) && detail::is_symmetric(C));
-      if (!reduced.factorize(K, C, h, h * h, symmetric, stats)) {
+      if (!reduced.factorize(K, C, h, h * h, symmetric, stats, problem.lanes())) {
         ++stats.nonlinear_convergence_failures;
         fail(h, "the matrix M - h C - h^2 K is singular");
       }

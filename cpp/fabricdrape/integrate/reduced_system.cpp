@@ -139,7 +139,8 @@ void ReducedSystem::assemble(const SparseMatrixD& K, const SparseMatrixD& C, dou
 }
 
 bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, double a,
-                              double b, bool symmetric, IntegratorStats& stats) {
+                              double b, bool symmetric, IntegratorStats& stats,
+                              TaskPair* lanes) {
   const auto t0 = Clock::now();
   assemble(K, C, a, b);
   // Symmetric: Cholesky first (A is SPD whenever K is negative semi-definite and C is too,
@@ -159,7 +160,7 @@ bool ReducedSystem::factorize(const SparseMatrixD& K, const SparseMatrixD& C, do
         mark_analysed(solver_);
       }
       if (use_block_) {
-        ok = block_llt_.factorize(A_);
+        ok = block_llt_.factorize(A_, lanes);
       } else {
         llt_.factorize(A_);
         ok = llt_.info() == Eigen::Success;

@@ -38,8 +38,9 @@ class FABRICDRAPE_CVODE_API ReducedSystem {
 
   /// Factorises A for the given K (n x n, N/m), C (n x n or empty, N s/m) and a (s), b (s^2).
   /// Returns false if the matrix is numerically singular (callers treat it as recoverable).
+  /// `lanes`: a helper thread for BlockCholesky's two independent halves (same result).
   bool factorize(const SparseMatrixD& K, const SparseMatrixD& C, double a, double b,
-                 bool symmetric, IntegratorStats& stats);
+                 bool symmetric, IntegratorStats& stats, TaskPair* lanes = nullptr);
 
   /// z = A^{-1} r (both n); requires a successful factorize(). Returns false if z is not
   /// finite.

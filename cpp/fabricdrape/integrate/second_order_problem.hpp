@@ -17,6 +17,8 @@
 #include <Eigen/SparseCore>
 #include <string>
 
+#include "fabricdrape/common/task_pair.hpp"
+
 namespace fabricdrape {
 
 /// Outcome of a force or Jacobian evaluation.
@@ -74,6 +76,11 @@ class SecondOrderProblem {
   /// integrators then factorise with a symmetric LDL^T. If false (the default), they test the
   /// symmetry of every evaluated K and C and use LU when either is not symmetric.
   virtual bool jacobians_symmetric() const { return false; }
+
+  /// A helper thread the integrators may use for their own work (the factorisation's two
+  /// independent halves), or null (the default). The problem owns it; it must outlive the
+  /// integrator. Results must not depend on it (BlockCholesky::factorize).
+  virtual TaskPair* lanes() { return nullptr; }
 
   /// Called once per accepted step with the accepted state (t in s, x n in m, v n in m/s),
   /// e.g. to update contact anchors or a progress display. Never called for trial states.

@@ -62,6 +62,8 @@ class ClothProblem : public SecondOrderProblem {
                   const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
   /// K and C are returned symmetrised (see force_jacobians).
   bool jacobians_symmetric() const override { return true; }
+  /// The cloth subsystem's helper thread (ClothSubsystem::set_threads), or null.
+  TaskPair* lanes() override { return scene_.cloth().lanes(); }
   void on_step_accepted(double t_s, const Eigen::Ref<const Eigen::VectorXd>& x_m,
                         const Eigen::Ref<const Eigen::VectorXd>& v_m_s) override;
 

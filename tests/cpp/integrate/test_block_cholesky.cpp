@@ -14,6 +14,8 @@
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <limits>
+#include <array>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -264,4 +266,39 @@ TEST(BlockCholesky, RefusesSizeNotMultipleOfThreeAndForeignPatterns) {
   bc.analyze_pattern(A);
   const SpMat B = grid_block_matrix(4, 3, 8);  // other size
   EXPECT_THROW(bc.factorize(B), InvalidInput);
+}
+
+TEST(BlockCholesky, TwoThreadFactorisationIsBitIdenticalAndSplitsTheWork) {
+  // A 50 x 50-node grid (Example 1's size): the factor and the solution with the two subtree
+  // sets on a helper thread equal those without, bit for bit, and match Eigen's simplicial
+  // Cholesky; the plan gives each subtree set a real share of the work (measured on this
+  // matrix: printed below) and the top stays below half of it.
+  const SpMat A = grid_block_matrix(50, 50, 9);
+  BlockCholesky serial, parallel;
+  serial.analyze_pattern(A);
+  parallel.analyze_pattern(A);
+  const std::array<double, 3> share = serial.lane_work_fractions();
+  std::printf("[ measured ] 50 x 50 work shares: subtree sets %.3f and %.3f, top %.3f\n",
+              share[0], share[1], share[2]);
+  EXPECT_NEAR(share[0] + share[1] + share[2], 1.0, 1e-12);
+  EXPECT_GT(std::min(share[0], share[1]), 0.2);
+  EXPECT_LT(share[2], 0.5);
+  TaskPair lanes(2);
+  ASSERT_TRUE(serial.factorize(A));
+  ASSERT_TRUE(parallel.factorize(A, &lanes));
+  const Eigen::VectorXd b = rhs(A.rows(), 4);
+  const Eigen::VectorXd x1 = serial.solve(b), x2 = parallel.solve(b);
+  EXPECT_EQ(x1, x2);
+  EXPECT_LT((A * x2 - b).norm() / b.norm(), kTol);
+  expect_matches_eigen(parallel, A, 6);
+  // An indefinite matrix is refused with the helper too (a pivot fails in a subtree set or
+  // in the top), and the object recovers on the next good matrix.
+  SpMat bad = A;
+  for (int k = 0; k < bad.outerSize(); ++k)
+    for (SpMat::InnerIterator it(bad, k); it; ++it)
+      if (it.row() == it.col() && (it.row() == 3 * 7 || it.row() == 3 * 2490)) it.valueRef() = -1.0;
+  EXPECT_FALSE(parallel.factorize(bad, &lanes));
+  EXPECT_FALSE(parallel.factorized());
+  ASSERT_TRUE(parallel.factorize(A, &lanes));
+  EXPECT_EQ(parallel.solve(b), x1);
 }
