@@ -4,7 +4,9 @@
 1. CVODE with the default options over the whole example, without and with
    self-collision (the default): wall time, steps, evaluations, the share of wall time in
    force assembly, Jacobian assembly, factorisation + solves and contact, peak memory, the
-   drape's measures, self-intersections, and the ratio of the two wall times.
+   drape's measures, self-intersections, and the ratio of the two wall times. The run
+   without self-collision is repeated on one thread (EngineOptions.threads = 1; the default
+   uses two on a two-core machine), which gives the same trajectory, and the ratio printed.
 2. Equal accuracy, CVODE against the fixed-step implicit Euler baseline. A cloth wrapping
    a sphere buckles as soon as it lands (hoop compression), so its later states depend on
    perturbations at the rounding level: two tight CVODE runs (rtol 1e-5 and 1e-6) of a
@@ -114,6 +116,12 @@ def main() -> int:
           f"{t_end} s simulated")
     off = report_failure_or_run(lambda: drape(nodes, t_end, self_collision=False))
     print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    print("== 1a'. the same on one thread (EngineOptions.threads = 1; the trajectory is the "
+          "same bit for bit)")
+    serial = report_failure_or_run(lambda: drape(nodes, t_end, self_collision=False, threads=1))
+    if serial and off:
+        print(f"two threads against one: {serial['wall_time_s'] / off['wall_time_s']:.2f} x "
+              f"faster (same steps: {serial['steps'] == off['steps']})")
     print(f"== 1b. CVODE, defaults (self-collision on), {nodes} x {nodes} nodes, {t_end} s simulated")
     on = report_failure_or_run(lambda: drape(nodes, t_end))
     if on and off:

@@ -122,3 +122,30 @@ def test_the_energy_guard_keeps_a_self_colliding_drape_passive_and_running():
           f"the guard, largest energy rise between stops {worst:.4f} of the scale")
     assert worst <= 0.1
     assert metrics["self_intersections"] == 0 and metrics["max_penetration_m"] == 0.0
+
+
+def test_a_run_continued_in_a_forked_process_does_not_hang():
+    """A forked child (multiprocessing's default start method on Linux) has no helper thread:
+    its TaskPair runs both halves itself. The child advances the run its parent made and
+    reaches the same state as the parent."""
+    import multiprocessing as mp
+
+    mesh = _core.make_rectangle(0.3, 0.3, 7, 7)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.12)
+    scene = DrapeScene("sphere", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.sphere(0.1)])
+    r = Run(scene, EngineOptions(threads=2))
+    r.advance_to(0.05)
+    ctx = mp.get_context("fork")
+    q = ctx.Queue()
+
+    def child():
+        r.advance_to(0.1)
+        q.put(np.asarray(r.drape.x).tolist())
+
+    p = ctx.Process(target=child)
+    p.start()
+    p.join(timeout=120)
+    assert p.exitcode == 0, f"child exit code {p.exitcode} (None: hung)"
+    x_child = np.asarray(q.get(timeout=5))
+    r.advance_to(0.1)
+    assert np.array_equal(x_child, np.asarray(r.drape.x))

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <string>
 
+#include <unistd.h>
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #define FABRICDRAPE_PAUSE() _mm_pause()
@@ -28,11 +30,18 @@ constexpr std::chrono::microseconds kHelperSpin{5000};
 TaskPair::TaskPair(int threads) {
   if (threads != 1 && threads != 2)
     throw InvalidInput("TaskPair", {{"threads", std::to_string(threads), "must be 1 or 2"}});
+  owner_pid_ = static_cast<long>(getpid());
   if (threads == 2) helper_ = std::thread([this] { helper_loop(); });
 }
 
+bool TaskPair::forked() const { return static_cast<long>(getpid()) != owner_pid_; }
+
 TaskPair::~TaskPair() {
   if (!helper_.joinable()) return;
+  if (forked()) {  // a forked child's copy: no helper runs here, nothing to join
+    helper_.detach();
+    return;
+  }
   {
     std::lock_guard<std::mutex> lk(m_);
     stop_.store(true);

@@ -24,7 +24,8 @@ namespace fabricdrape {
 
 /// Runs pairs of tasks, the second on a helper thread when there is one. Not copyable.
 /// run() may be called from any thread; a call made while another is in progress (or from
-/// inside a task) runs both of its tasks on its own thread.
+/// inside a task), or in a process forked from the one that made the TaskPair, runs both of
+/// its tasks on its own thread.
 class FABRICDRAPE_COMMON_API TaskPair {
  public:
   /// `threads`: 1 = no helper (both tasks on the caller), 2 = one helper thread.
@@ -51,7 +52,7 @@ class FABRICDRAPE_COMMON_API TaskPair {
   template <class Here>
   void run_erased(Here& here, void (*call)(void*), void* arg) {
     bool idle = false;
-    if (!helper_.joinable() || !busy_.compare_exchange_strong(idle, true)) {
+    if (!helper_.joinable() || forked() || !busy_.compare_exchange_strong(idle, true)) {
       here();
       call(arg);
       return;
@@ -71,6 +72,9 @@ class FABRICDRAPE_COMMON_API TaskPair {
     if (mine) std::rethrow_exception(mine);
     if (theirs) std::rethrow_exception(theirs);
   }
+  // True in a child process forked after construction: the helper thread did not survive
+  // the fork (only the forking thread does), so the child runs both tasks itself.
+  bool forked() const;
   void post(void (*call)(void*), void* arg);  // hands the task to the helper
   std::exception_ptr wait();                  // until the helper is done; its exception
   void helper_loop();
@@ -83,6 +87,7 @@ class FABRICDRAPE_COMMON_API TaskPair {
   void (*call_)(void*) = nullptr;
   void* arg_ = nullptr;
   std::exception_ptr error_;
+  long owner_pid_ = 0;  // process that started the helper
   std::thread helper_;
 };
 

@@ -32,6 +32,27 @@ using test::two_sheets;
 using test::dense_hessian;  // support/fd_check.hpp
 using test::gradient;
 
+namespace {
+// A finely meshed (2 mm) randomly crumpled single sheet with a small thickness, so that many
+// pairs of its own neighbourhood come within the barrier's support.
+struct FineCrumpledSheet {
+  ClothMesh mesh;
+  Eigen::VectorXd x;
+  SelfContactParameters params;
+};
+FineCrumpledSheet fine_crumpled_sheet() {
+  FineCrumpledSheet c{make_rectangle(0.012, 0.012, 7, 7), Eigen::VectorXd(), {}};
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1, 1);
+  c.x.resize(3 * c.mesh.num_nodes());
+  place(c.mesh, 0, 0, 0, 0, c.x);
+  for (int i = 0; i < c.mesh.num_nodes(); ++i) c.x[3 * i + 1] += 0.4e-3 * U(rng);
+  c.params.thickness_m = 0.2e-3;
+  c.params.dhat_m = 1.5e-3;
+  return c;
+}
+}  // namespace
+
 TEST(SelfContact, GradientAndHessianFiniteDifferencesCrumpled) {
   // Two noisy layers 1.5 mm apart (gap 0.5 mm = dhat/2, noise +-0.3 mm) at three rotations:
   // 0.3 rad (generic crossings), 0.02 rad (sin^2 = 4e-4 < 1e-3: parallel families inside the
@@ -140,15 +161,10 @@ TEST(SelfContact, AdjacentPairsExcludedAndBroadPhaseComplete) {
   // many pairs of its own neighbourhood come within the support: no active pair may share a
   // node, and the active set must equal the brute-force set of all non-adjacent pairs with
   // 0 < gap < dhat (every pair tested, no broad phase).
-  const ClothMesh m = make_rectangle(0.012, 0.012, 7, 7);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> U(-1, 1);
-  Eigen::VectorXd x(3 * m.num_nodes());
-  place(m, 0, 0, 0, 0, x);
-  for (int i = 0; i < m.num_nodes(); ++i) x[3 * i + 1] += 0.4e-3 * U(rng);
-  SelfContactParameters P;
-  P.thickness_m = 0.2e-3;
-  P.dhat_m = 1.5e-3;
+  const FineCrumpledSheet c = fine_crumpled_sheet();
+  const ClothMesh& m = c.mesh;
+  const Eigen::VectorXd& x = c.x;
+  const SelfContactParameters& P = c.params;
   const SelfContactBarrier B(m, m.lumped_masses_kg({test::kCrumpledRho}), P);
   ASSERT_TRUE(B.admissible(x));
   std::vector<SelfContactPair> pairs;
@@ -443,15 +459,10 @@ TEST(SelfContact, CcdOverCachedCandidatesEqualsTheBroadPhaseCcd) {
 TEST(SelfContact, BroadPhaseWithAHelperThreadGivesTheSameCandidates) {
   // The crumpled sheet above: candidates() and update_candidates() with the edge-edge broad
   // phase on a helper thread give the same lists, in the same order.
-  const ClothMesh m = make_rectangle(0.012, 0.012, 7, 7);
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> U(-1, 1);
-  Eigen::VectorXd x(3 * m.num_nodes());
-  place(m, 0, 0, 0, 0, x);
-  for (int i = 0; i < m.num_nodes(); ++i) x[3 * i + 1] += 0.4e-3 * U(rng);
-  SelfContactParameters P;
-  P.thickness_m = 0.2e-3;
-  P.dhat_m = 1.5e-3;
+  const FineCrumpledSheet c = fine_crumpled_sheet();
+  const ClothMesh& m = c.mesh;
+  const Eigen::VectorXd& x = c.x;
+  const SelfContactParameters& P = c.params;
   const SelfContactBarrier B(m, m.lumped_masses_kg({test::kCrumpledRho}), P);
   TaskPair lanes(2);
   SelfContactCandidates serial, parallel;
