@@ -63,6 +63,10 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
                    help="with --body-vertex-contact: keep the body's edges off the cloth's "
                         "edges, so a body edge cannot cross a cloth edge between nodes and "
                         "vertices (default: on)")
+    p.add_argument("--threads", type=int, choices=(0, 1, 2), default=0,
+                   help="threads of the cloth's evaluations: 1 or 2; 0 (default) = 2 on a "
+                        "machine with two, else 1; the result is the same either way (use 1 "
+                        "when running several drapes side by side)")
     p.add_argument("--no-render", action="store_true", help="skip final.png / anim.gif")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -138,7 +142,7 @@ def engine_from(args: argparse.Namespace) -> EngineOptions:
                          rtol=args.rtol, friction=args.friction, thickness_m=args.thickness,
                          self_collision=not args.no_self_collision,
                          body_vertex_contact=args.body_vertex_contact,
-                         body_edge_contact=args.body_edge_contact)
+                         body_edge_contact=args.body_edge_contact, threads=args.threads)
 
 
 def out_dir(args: argparse.Namespace, scene: str) -> Path:

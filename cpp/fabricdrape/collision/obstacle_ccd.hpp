@@ -24,6 +24,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "fabricdrape/common/task_pair.hpp"
 #include "fabricdrape/contact/obstacle_shape.hpp"
 
 namespace fabricdrape {
@@ -40,12 +41,14 @@ struct ObstacleCcdOptions {
 /// positions (3 #V, m), x0 admissible against `obstacles_at_start`;
 /// `obstacles_at_start` and `obstacles_at_end`: the same obstacles posed at the step's start
 /// and end (equal lists for fixed obstacles). Throws InvalidInput on size mismatch,
-/// non-finite positions, offset_m < 0 or bad options.
+/// non-finite positions, offset_m < 0 or bad options. `lanes`: the two halves of the nodes
+/// side by side (the same result: the first unsafe node of the first obstacle with one).
 int first_unsafe_obstacle_path(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                                const Eigen::Ref<const Eigen::VectorXd>& x1_m,
                                const std::vector<PosedObstacle>& obstacles_at_start,
                                const std::vector<PosedObstacle>& obstacles_at_end,
-                               double offset_m, const ObstacleCcdOptions& options = {});
+                               double offset_m, const ObstacleCcdOptions& options = {},
+                               TaskPair* lanes = nullptr);
 
 /// The same for obstacles that do not move during the step.
 int first_unsafe_obstacle_path(const Eigen::Ref<const Eigen::VectorXd>& x0_m,

@@ -102,4 +102,13 @@ void run_pair(TaskPair* lanes, Here&& here, There&& there) {
   }
 }
 
+/// f(begin, end, half) over [0, n/2) (half 0, on the caller) and [n/2, n) (half 1, on the
+/// helper when `lanes` has one, else after half 0): for loops over nodes whose halves write
+/// separate outputs, combined by the caller in half order.
+template <class F>
+void run_halves(TaskPair* lanes, int n, F&& f) {
+  const int mid = n / 2;
+  run_pair(lanes, [&] { f(0, mid, 0); }, [&] { f(mid, n, 1); });
+}
+
 }  // namespace fabricdrape

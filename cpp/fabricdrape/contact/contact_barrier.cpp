@@ -97,45 +97,57 @@ void ContactBarrier::throw_inadmissible(int node, int obstacle, double gap) cons
                         " m (must be > 0); check admissible() before evaluating");
 }
 
-double ContactBarrier::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+double ContactBarrier::value(const Eigen::Ref<const Eigen::VectorXd>& x, TaskPair* lanes) const {
   check_size(x);
   const double dhat = params_.dhat_m, t = params_.thickness_m;
-  double E = 0.0;
-  for (int i = 0; i < num_nodes(); ++i) {
-    const Eigen::Vector3d p = x.segment<3>(3 * i);
-    for (const PosedObstacle& ob : obstacles_) {
-      const double d = ob.distance_m(p) - t;
-      if (!(d > 0)) return kInf;  // also catches NaN
-      if (d < dhat) E += mass_[i] * kappa_ * ipc_barrier(d, dhat);
+  double E[2] = {0.0, 0.0};
+  run_halves(lanes, num_nodes(), [&](int lo, int hi, int half) {
+    double e = 0.0;
+    for (int i = lo; i < hi && e != kInf; ++i) {
+      const Eigen::Vector3d p = x.segment<3>(3 * i);
+      for (const PosedObstacle& ob : obstacles_) {
+        const double d = ob.distance_m(p) - t;
+        if (!(d > 0)) {  // also catches NaN
+          e = kInf;
+          break;
+        }
+        if (d < dhat) e += mass_[i] * kappa_ * ipc_barrier(d, dhat);
+      }
     }
-  }
-  return E;
+    E[half] = e;
+  });
+  return E[0] + E[1];
 }
 
 void ContactBarrier::contacts(const Eigen::Ref<const Eigen::VectorXd>& x,
-                              std::vector<NodeContact>& out) const {
+                              std::vector<NodeContact>& out, TaskPair* lanes) const {
   check_size(x);
   out.clear();
   const double dhat = params_.dhat_m, t = params_.thickness_m;
-  for (int i = 0; i < num_nodes(); ++i) {
-    const Eigen::Vector3d p = x.segment<3>(3 * i);
-    for (int k = 0; k < static_cast<int>(obstacles_.size()); ++k) {
-      const PosedObstacle& ob = obstacles_[k];
-      const double d0 = ob.distance_m(p) - t;
-      if (!(d0 > 0)) throw_inadmissible(i, k, d0);
-      if (d0 >= dhat) continue;
-      const SdfSample s = ob.evaluate_world(p);
-      NodeContact c;
-      c.node = i;
-      c.obstacle = k;
-      c.gap_m = s.phi_m - t;
-      c.normal_force_N = -mass_[i] * kappa_ * ipc_barrier_d1(c.gap_m, dhat);
-      c.dN_dgap_N_m = -mass_[i] * kappa_ * ipc_barrier_d2(c.gap_m, dhat);
-      c.normal = s.normal;
-      c.sdf_hessian_1_m = s.hessian_1_m;
-      out.push_back(c);
+  std::vector<NodeContact> second;
+  run_halves(lanes, num_nodes(), [&](int lo, int hi, int half) {
+    std::vector<NodeContact>& dst = half == 0 ? out : second;
+    for (int i = lo; i < hi; ++i) {
+      const Eigen::Vector3d p = x.segment<3>(3 * i);
+      for (int k = 0; k < static_cast<int>(obstacles_.size()); ++k) {
+        const PosedObstacle& ob = obstacles_[k];
+        const double d0 = ob.distance_m(p) - t;
+        if (!(d0 > 0)) throw_inadmissible(i, k, d0);
+        if (d0 >= dhat) continue;
+        const SdfSample s = ob.evaluate_world(p);
+        NodeContact c;
+        c.node = i;
+        c.obstacle = k;
+        c.gap_m = s.phi_m - t;
+        c.normal_force_N = -mass_[i] * kappa_ * ipc_barrier_d1(c.gap_m, dhat);
+        c.dN_dgap_N_m = -mass_[i] * kappa_ * ipc_barrier_d2(c.gap_m, dhat);
+        c.normal = s.normal;
+        c.sdf_hessian_1_m = s.hessian_1_m;
+        dst.push_back(c);
+      }
     }
-  }
+  });
+  out.insert(out.end(), second.begin(), second.end());
 }
 
 void ContactBarrier::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -202,13 +214,16 @@ double ContactBarrier::max_penetration_m(const Eigen::Ref<const Eigen::VectorXd>
   return pen;
 }
 
-bool ContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const {
+bool ContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x, TaskPair* lanes) const {
   check_size(x);
   if (!x.allFinite()) return false;
-  for (int i = 0; i < num_nodes(); ++i)
-    for (const PosedObstacle& ob : obstacles_)
-      if (!(ob.distance_m(x.segment<3>(3 * i)) - params_.thickness_m > 0)) return false;
-  return true;
+  bool ok[2] = {true, true};
+  run_halves(lanes, num_nodes(), [&](int lo, int hi, int half) {
+    for (int i = lo; i < hi && ok[half]; ++i)
+      for (const PosedObstacle& ob : obstacles_)
+        if (!(ob.distance_m(x.segment<3>(3 * i)) - params_.thickness_m > 0)) ok[half] = false;
+  });
+  return ok[0] && ok[1];
 }
 
 }  // namespace fabricdrape

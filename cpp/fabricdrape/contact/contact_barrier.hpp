@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "fabricdrape/common/task_pair.hpp"
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/contact/obstacle_shape.hpp"
 #include "fabricdrape/energy/energy_term.hpp"
@@ -114,7 +115,10 @@ class ContactBarrier : public EnergyTerm {
                  ContactParameters params = {});
 
   std::string name() const override { return "contact"; }
-  double value(const Eigen::Ref<const Eigen::VectorXd>& x) const override;
+  double value(const Eigen::Ref<const Eigen::VectorXd>& x) const override { return value(x, nullptr); }
+  /// value() with the two halves of the nodes side by side on `lanes` (the same sum, bit
+  /// for bit, as without lanes: the halves are added in order either way).
+  double value(const Eigen::Ref<const Eigen::VectorXd>& x, TaskPair* lanes) const;
   void add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
                     Eigen::Ref<Eigen::VectorXd> grad) const override;
   /// Per (node, obstacle) 3x3 block m kappa (b'' n n^T + b' Hess phi). The curvature term is
@@ -129,7 +133,10 @@ class ContactBarrier : public EnergyTerm {
   void add_hessian(const std::vector<NodeContact>& contacts, Triplets& hess, bool project_psd) const;
 
   /// Every (node, obstacle) pair with 0 < gap < dhat, appended to `out` (cleared first).
-  void contacts(const Eigen::Ref<const Eigen::VectorXd>& x, std::vector<NodeContact>& out) const;
+  /// With `lanes`, the two halves of the nodes side by side (the same list, in node order;
+  /// the same error, the first inadmissible node's).
+  void contacts(const Eigen::Ref<const Eigen::VectorXd>& x, std::vector<NodeContact>& out,
+                TaskPair* lanes = nullptr) const;
   /// Normal force magnitude per node, summed over obstacles, N (#V): -m kappa b'(d).
   Eigen::VectorXd normal_force_N(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   /// Smallest gap phi - thickness over all nodes and obstacles, m (+inf with no obstacle,
@@ -139,7 +146,7 @@ class ContactBarrier : public EnergyTerm {
   /// holds a NaN).
   double max_penetration_m(const Eigen::Ref<const Eigen::VectorXd>& x) const;
   /// True when x is finite and every gap is > 0.
-  bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x, TaskPair* lanes = nullptr) const;
 
   /// A barrier with the same masses and parameters against other obstacles (e.g. at a new
   /// time). Throws InvalidInput like the constructor.

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <utility>
 #include <variant>
 
@@ -142,16 +143,17 @@ ContactBarrier ClothModel::barrier(std::vector<PosedObstacle> obstacles) const {
 
 bool ClothModel::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
                             const std::vector<PosedObstacle>& obstacles,
-                            const SelfContactCandidates* sc) const {
-  if (!obstacles_admissible(x, obstacles)) return false;
+                            const SelfContactCandidates* sc, TaskPair* lanes) const {
+  if (!obstacles_admissible(x, obstacles, lanes)) return false;
   if (!self_contact_) return true;
   return sc ? self_contact_->admissible(x, *sc) : self_contact_->admissible(x);
 }
 
 bool ClothModel::obstacles_admissible(const Eigen::Ref<const Eigen::VectorXd>& x,
-                                      const std::vector<PosedObstacle>& obstacles) const {
+                                      const std::vector<PosedObstacle>& obstacles,
+                                      TaskPair* lanes) const {
   if (!x.allFinite()) return false;
-  if (!barrier(obstacles).admissible(x)) return false;
+  if (!barrier(obstacles).admissible(x, lanes)) return false;
   for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
     if (!bv.barrier.admissible(x) || !bv.edges.admissible(x)) return false;
   return true;
@@ -163,7 +165,7 @@ bool ClothModel::path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0,
                                  const std::vector<PosedObstacle>& at_end,
                                  const SelfContactCandidateCache* cache, TaskPair* lanes) const {
   if (!at_end.empty() &&
-      first_unsafe_obstacle_path(x0, x1, at_start, at_end, contact_.thickness_m) >= 0)
+      first_unsafe_obstacle_path(x0, x1, at_start, at_end, contact_.thickness_m, {}, lanes) >= 0)
     return false;
   // Body vertices against cloth triangles: a vertex may pass through a triangle within one
   // step (the barrier only sees the end state).
@@ -264,6 +266,14 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   // the helper lane when there is one; subtracted last either way, so the sum is the same.
   Eigen::VectorXd grad_bending = Eigen::VectorXd::Zero(x.size());
   const auto bending = [&] { bending_->add_gradient(x, grad_bending); };
+  // The node contacts first, their distance queries in two halves side by side: against a
+  // mesh body (an AABB tree query per node) they are most of a force evaluation.
+  std::optional<ContactBarrier> b;
+  std::vector<NodeContact> cs;
+  if (!obstacles.empty()) {
+    b.emplace(barrier(obstacles));
+    b->contacts(x, cs, lanes);
+  }
   const auto rest = [&] {
     // F = -dE/dx for the conservative terms
     Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
@@ -287,7 +297,7 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
       membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, F);
     if (!obstacles.empty()) {
       Eigen::VectorXd fc;
-      contact_forces(x, v, obstacles, fc);
+      contact_forces(x, v, obstacles, *b, cs, fc);
       F += fc;
       if (contact_force) *contact_force = std::move(fc);
     } else if (contact_force) {
@@ -307,6 +317,16 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   const ContactBarrier b = barrier(obstacles);
   std::vector<NodeContact> cs;
   b.contacts(x, cs);  // once for the barrier, friction and damping
+  contact_forces(x, v, obstacles, b, cs, out, body_vertex_pairs);
+}
+
+void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                const Eigen::Ref<const Eigen::VectorXd>& v,
+                                const std::vector<PosedObstacle>& obstacles,
+                                const ContactBarrier& b, const std::vector<NodeContact>& cs,
+                                Eigen::VectorXd& out, bool body_vertex_pairs) const {
+  out.setZero(x.size());
+  if (obstacles.empty()) return;
   b.add_gradient(cs, out);
   out = -out;
   CoulombFriction(b, friction_).add_force(x, v, cs, out);
@@ -547,11 +567,12 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
                                    const std::vector<PosedObstacle>& obstacles,
                                    const SelfContactCandidates* sc, TaskPair* lanes) const {
   ClothEnergies e;
+  // The node barrier first, its distance queries in two halves side by side (forces()).
+  e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x, lanes);
   const auto bending = [&] { e.bending_J = bending_->value(x); };
   const auto rest = [&] {
     e.membrane_J = membrane_->value(x);
     e.gravity_J = gravity_->value(x);
-    e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x);
     for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
       e.contact_J += bv.barrier.value(x) + bv.edges.value(x);
     if (self_contact_)

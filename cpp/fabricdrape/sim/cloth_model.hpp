@@ -206,16 +206,19 @@ class ClothModel {
   /// `self_candidates`: self-contact broad-phase candidates valid at x (e.g. from a
   /// SelfContactCandidateCache); if null, the broad phase runs here (every overload below
   /// takes the same optional argument).
+  /// `lanes`: the node distances in two halves side by side (same result).
   bool admissible(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                   const std::vector<PosedObstacle>& obstacles,
-                  const SelfContactCandidates* self_candidates = nullptr) const;
+                  const SelfContactCandidates* self_candidates = nullptr,
+                  TaskPair* lanes = nullptr) const;
   /// admissible() without the self-contact pairs: x finite and no node at or inside an
   /// obstacle's contact offset (nor a body vertex at a cloth triangle). For callers that
   /// evaluate forces or Jacobians next: the self-contact terms throw SimulationError at a
   /// pair with gap <= 0 over the same candidates, so checking them first would run the
   /// same narrow phase twice.
   bool obstacles_admissible(const Eigen::Ref<const Eigen::VectorXd>& x_m,
-                            const std::vector<PosedObstacle>& obstacles) const;
+                            const std::vector<PosedObstacle>& obstacles,
+                            TaskPair* lanes = nullptr) const;
 
   /// Continuous collision detection of the straight step x0 -> x1 (3 #V each, m; x0
   /// admissible, x1 admissible): true when no node's path enters an obstacle's contact
@@ -279,6 +282,12 @@ class ClothModel {
   void contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                       const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                       const std::vector<PosedObstacle>& obstacles, Eigen::VectorXd& out,
+                      bool body_vertex_pairs = true) const;
+  /// The same from the node contacts `cs` of barrier(obstacles) at x (ContactBarrier::contacts).
+  void contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
+                      const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
+                      const std::vector<PosedObstacle>& obstacles, const ContactBarrier& b,
+                      const std::vector<NodeContact>& cs, Eigen::VectorXd& out,
                       bool body_vertex_pairs = true) const;
 
   /// Per obstacle, the force the cloth exerts on each of its contact points (a mesh body's

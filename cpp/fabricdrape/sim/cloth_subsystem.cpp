@@ -238,8 +238,8 @@ std::vector<PosedObstacle> ClothSubsystem::posed_obstacles(const SimTK::State& s
 
 bool ClothSubsystem::admissible(const SimTK::State& s, bool check_self) const {
   const ClothGuts& g = cloth_guts(*this);
-  if (!check_self) return model().obstacles_admissible(g.x(s), posed_obstacles(s));
-  return model().admissible(g.x(s), posed_obstacles(s), g.self_candidates(s));
+  if (!check_self) return model().obstacles_admissible(g.x(s), posed_obstacles(s), g.lanes());
+  return model().admissible(g.x(s), posed_obstacles(s), g.self_candidates(s), g.lanes());
 }
 
 const SelfContactCandidateCache* ClothSubsystem::self_candidate_cache(const SimTK::State& s) const {

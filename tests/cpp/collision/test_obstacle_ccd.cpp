@@ -102,3 +102,47 @@ TEST(ObstacleCcd, NodeCarriedByAMovingObstacleIsSafeInItsFrame) {
 
 }  // namespace
 }  // namespace fabricdrape
+
+namespace fabricdrape {
+namespace {
+
+TEST(ObstacleCcd, HelperThreadFindsTheSameFirstUnsafeNode) {
+  // 200 nodes on random paths near a sphere and a box: with the two halves of the nodes on
+  // two threads the first unsafe node is the same as without, including steps where only
+  // nodes of the second half are unsafe and steps where both halves have one.
+  const std::vector<PosedObstacle> o{PosedObstacle(Sphere{0.1}, Pose{}), plate()};
+  TaskPair lanes(2);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int unsafe_in_second_half = 0, unsafe_in_both = 0, safe = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 200;
+    Eigen::VectorXd x0(3 * n), x1(3 * n);
+    for (int i = 0; i < n; ++i) {
+      Eigen::Vector3d a(u(rng), 0.15 + 0.1 * std::abs(u(rng)), u(rng));
+      a.x() *= 0.3;
+      a.z() *= 0.3;
+      x0.segment<3>(3 * i) = a;
+      const bool big = std::abs(u(rng)) < 0.04;  // about 8 nodes per step move far down
+      x1.segment<3>(3 * i) = a + Eigen::Vector3d(0, -(big ? 0.3 : 0.02) * std::abs(u(rng)), 0);
+    }
+    const int serial = first_unsafe_obstacle_path(x0, x1, o, 5e-4);
+    const int parallel = first_unsafe_obstacle_path(x0, x1, o, o, 5e-4, {}, &lanes);
+    EXPECT_EQ(serial, parallel) << trial;
+    if (serial < 0) {
+      ++safe;
+      continue;
+    }
+    const int second = first_unsafe_obstacle_path(x0.tail(3 * (n - n / 2)), x1.tail(3 * (n - n / 2)), o, 5e-4);
+    if (serial >= n / 2) ++unsafe_in_second_half;
+    if (serial < n / 2 && second >= 0) ++unsafe_in_both;
+  }
+  EXPECT_GT(unsafe_in_second_half, 5);
+  EXPECT_GT(unsafe_in_both, 5);
+  EXPECT_GT(safe, 5);
+  std::printf("[ measured ] %d safe steps, %d unsafe only in the second half, %d in both\n", safe,
+              unsafe_in_second_half, unsafe_in_both);
+}
+
+}  // namespace
+}  // namespace fabricdrape

@@ -340,3 +340,47 @@ TEST(ContactBarrier, ParametersFromFabricAndBadInput) {
   q.kappa_1_s2 = 100.0;
   EXPECT_EQ(ContactBarrier(Eigen::VectorXd::Constant(1, 1e-5), {}, q).kappa_1_s2(), 100.0);
 }
+
+TEST(ContactBarrier, HelperThreadGivesTheSameContactsEnergyAndAdmissibility) {
+  // Nodes scattered above a sphere and a box, many inside the barrier band: contacts() (the
+  // list and its order), value() and admissible() with the nodes' two halves on two threads
+  // equal those without, bit for bit; an inadmissible node in the second half is found too,
+  // and contacts() names the first inadmissible node either way.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int n = 301;
+  Eigen::VectorXd x(3 * n);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d dir = Eigen::Vector3d(u(rng) - 0.5, 1.0, u(rng) - 0.5).normalized();
+    x.segment<3>(3 * i) = dir * (0.1 + kT + kDhat * (0.05 + 1.5 * u(rng)));
+  }
+  const ContactBarrier B(Eigen::VectorXd::Constant(n, 1e-3),
+                         {PosedObstacle(Sphere{0.1}, Pose{}),
+                          PosedObstacle(Box{Eigen::Vector3d(0.5, 0.01, 0.5)}, tilted_pose())});
+  ASSERT_TRUE(B.admissible(x));
+  TaskPair lanes(2);
+  std::vector<NodeContact> c1, c2;
+  B.contacts(x, c1);
+  B.contacts(x, c2, &lanes);
+  ASSERT_GT(c1.size(), 100u);
+  ASSERT_EQ(c1.size(), c2.size());
+  for (size_t k = 0; k < c1.size(); ++k) {
+    EXPECT_EQ(c1[k].node, c2[k].node);
+    EXPECT_EQ(c1[k].obstacle, c2[k].obstacle);
+    EXPECT_EQ(c1[k].normal_force_N, c2[k].normal_force_N);
+  }
+  EXPECT_EQ(B.value(x), B.value(x, &lanes));
+  EXPECT_GT(B.value(x), 0.0);
+  EXPECT_TRUE(B.admissible(x, &lanes));
+  Eigen::VectorXd bad = x;
+  bad.segment<3>(3 * (n - 3)) = Eigen::Vector3d(0, 0.05, 0);  // inside the sphere, second half
+  bad.segment<3>(3 * (n - 1)) = Eigen::Vector3d(0, 0.02, 0);
+  EXPECT_FALSE(B.admissible(bad));
+  EXPECT_FALSE(B.admissible(bad, &lanes));
+  EXPECT_EQ(B.value(bad, &lanes), std::numeric_limits<double>::infinity());
+  std::string serial, parallel;
+  try { B.contacts(bad, c1); } catch (const SimulationError& e) { serial = e.what(); }
+  try { B.contacts(bad, c2, &lanes); } catch (const SimulationError& e) { parallel = e.what(); }
+  EXPECT_NE(serial.find("node " + std::to_string(n - 3)), std::string::npos) << serial;
+  EXPECT_EQ(serial, parallel);
+}
