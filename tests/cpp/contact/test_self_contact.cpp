@@ -460,10 +460,8 @@ TEST(SelfContact, BroadPhaseWithAHelperThreadGivesTheSameCandidates) {
   // The crumpled sheet above: candidates() and update_candidates() with the edge-edge broad
   // phase on a helper thread give the same lists, in the same order.
   const FineCrumpledSheet c = fine_crumpled_sheet();
-  const ClothMesh& m = c.mesh;
   const Eigen::VectorXd& x = c.x;
-  const SelfContactParameters& P = c.params;
-  const SelfContactBarrier B(m, m.lumped_masses_kg({test::kCrumpledRho}), P);
+  const SelfContactBarrier B(c.mesh, c.mesh.lumped_masses_kg({test::kCrumpledRho}), c.params);
   TaskPair lanes(2);
   SelfContactCandidates serial, parallel;
   B.candidates(x, serial, 1e-3);
