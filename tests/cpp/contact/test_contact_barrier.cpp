@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/fd_check.hpp"
+
 #include "support/seed_fabrics.hpp"
 
 #include <Eigen/Dense>
@@ -24,19 +26,8 @@ namespace {
 constexpr double kDhat = kDefaultBarrierSupport_m;
 constexpr double kT = kDefaultContactOffset_m;
 
-Eigen::MatrixXd dense_hessian(const ContactBarrier& B, const Eigen::VectorXd& x, bool psd) {
-  Triplets t;
-  B.add_hessian(x, t, psd);
-  Eigen::SparseMatrix<double> H(x.size(), x.size());
-  H.setFromTriplets(t.begin(), t.end());
-  return Eigen::MatrixXd(H);
-}
-
-Eigen::VectorXd gradient(const ContactBarrier& B, const Eigen::VectorXd& x) {
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-  B.add_gradient(x, g);
-  return g;
-}
+using test::dense_hessian;  // support/fd_check.hpp
+using test::gradient;
 
 // Central differences with a step proportional to each node's gap (h = step_frac * gap),
 // the effective step being the representable (x + h) - x. Per node, the FD gradient must

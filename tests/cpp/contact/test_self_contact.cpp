@@ -74,36 +74,12 @@ TEST(SelfContact, GradientAndHessianFiniteDifferencesCrumpled) {
     ASSERT_GT(pt, 10);
     ASSERT_GT(ee, 10);
     if (angle == 0.02) ASSERT_GT(ee_moll, 0);  // the mollifier's derivatives are exercised
-    const Eigen::VectorXd g = gradient(B, c.x);
+    // fd_errors: the worst node's errors, each node against its own norms (support/fd_check.hpp)
+    const test::FdError e = test::fd_errors(B, c.x, 1e-8);
+    const double worst_g = e.grad, worst_H = e.hess;
+    EXPECT_LE(worst_g, 1e-5) << "angle " << angle;
+    EXPECT_LE(worst_H, 1e-5) << "angle " << angle;
     const Eigen::MatrixXd H = dense_hessian(B, c.x, false);
-    const int n = c.mesh.num_nodes();
-    double gmax = 0, Hmax = 0;
-    for (int i = 0; i < n; ++i) {
-      gmax = std::max(gmax, g.segment<3>(3 * i).norm());
-      Hmax = std::max(Hmax, H.middleRows(3 * i, 3).norm());
-    }
-    double worst_g = 0, worst_H = 0;
-    const double h = 1e-8;
-    for (int i = 0; i < n; ++i) {
-      Eigen::Vector3d g_fd;
-      Eigen::MatrixXd Hrows(3, c.x.size());
-      for (int k = 0; k < 3; ++k) {
-        Eigen::VectorXd xp = c.x, xm = c.x;
-        xp[3 * i + k] += h;
-        xm[3 * i + k] -= h;
-        const double hh = xp[3 * i + k] - xm[3 * i + k];
-        g_fd[k] = (B.value(xp) - B.value(xm)) / hh;
-        Hrows.row(k) = ((gradient(B, xp) - gradient(B, xm)) / hh).transpose();
-      }
-      const Eigen::Vector3d gi = g.segment<3>(3 * i);
-      const Eigen::MatrixXd Hi = H.middleRows(3 * i, 3);
-      const double eg = (g_fd - gi).norm() / std::max(gi.norm(), 1e-4 * gmax);
-      const double eH = (Hrows - Hi).norm() / std::max(Hi.norm(), 1e-4 * Hmax);
-      worst_g = std::max(worst_g, eg);
-      worst_H = std::max(worst_H, eH);
-      EXPECT_LE(eg, 1e-5) << "angle " << angle << " node " << i;
-      EXPECT_LE(eH, 1e-5) << "angle " << angle << " node " << i;
-    }
     // Symmetric, and the projected Hessian is PSD (smallest eigenvalue >= -1e-9 of largest).
     EXPECT_LE((H - H.transpose()).norm(), 1e-12 * H.norm());
     const Eigen::MatrixXd Hp = dense_hessian(B, c.x, true);

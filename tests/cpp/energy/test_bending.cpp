@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/fd_check.hpp"
+
 #include "support/seed_fabrics.hpp"
 
 #include <Eigen/Dense>
@@ -34,19 +36,8 @@ Eigen::VectorXd flat_state(const ClothMesh& mesh) {
   return x;
 }
 
-Eigen::MatrixXd dense_hessian(const BendingEnergy& E, const Eigen::VectorXd& x, bool psd) {
-  Triplets t;
-  E.add_hessian(x, t, psd);
-  Eigen::SparseMatrix<double> H(x.size(), x.size());
-  H.setFromTriplets(t.begin(), t.end());
-  return Eigen::MatrixXd(H);
-}
-
-Eigen::VectorXd gradient(const BendingEnergy& E, const Eigen::VectorXd& x) {
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-  E.add_gradient(x, g);
-  return g;
-}
+using test::dense_hessian;  // support/fd_check.hpp
+using test::gradient;
 
 // Central-difference check of gradient (from value) and Hessian (from gradient), both with
 // relative Frobenius-norm tolerance `rel_tol`. Step h = 1e-6 * `length_m`.

@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/fd_check.hpp"
+
 #include "support/seed_fabrics.hpp"
 
 #include <Eigen/Dense>
@@ -48,19 +50,8 @@ Eigen::VectorXd pack(const Eigen::MatrixX3d& X) {
   return x;
 }
 
-Eigen::VectorXd gradient(const EnergyTerm& t, const Eigen::VectorXd& x) {
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(x.size());
-  t.add_gradient(x, g);
-  return g;
-}
-
-Eigen::MatrixXd dense_hessian(const EnergyTerm& t, const Eigen::VectorXd& x, bool psd) {
-  Triplets T;
-  t.add_hessian(x, T, psd);
-  Eigen::SparseMatrix<double> H(x.size(), x.size());
-  H.setFromTriplets(T.begin(), T.end());
-  return Eigen::MatrixXd(H);
-}
+using test::dense_hessian;  // support/fd_check.hpp
+using test::gradient;
 
 // Smallest rest altitude 2A / (longest edge) over the triangles, m.
 double min_altitude(const ClothMesh& mesh) {

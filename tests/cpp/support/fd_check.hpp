@@ -1,4 +1,4 @@
-// Finite-difference checks shared by the contact-term tests: the analytic gradient and
+// Finite-difference checks shared by the energy-term tests: the analytic gradient and
 // Hessian of an energy term (anything with value(x), add_gradient(x, g) and
 // add_hessian(x, triplets, psd)) and their worst per-node relative central-difference
 // errors.
