@@ -261,7 +261,8 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>& v,
                         const std::vector<PosedObstacle>& obstacles,
                         Eigen::Ref<Eigen::VectorXd> F, Eigen::VectorXd* contact_force,
-                        const SelfContactCandidates* sc, TaskPair* lanes) const {
+                        const SelfContactCandidates* sc, TaskPair* lanes,
+                        const std::vector<NodeContact>* node_contacts) const {
   // Bending (a hinge angle per edge: the costliest elastic term) into its own gradient, on
   // the helper lane when there is one; subtracted last either way, so the sum is the same.
   Eigen::VectorXd grad_bending = Eigen::VectorXd::Zero(x.size());
@@ -269,10 +270,11 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   // The node contacts first, their distance queries in two halves side by side: against a
   // mesh body (an AABB tree query per node) they are most of a force evaluation.
   std::optional<ContactBarrier> b;
-  std::vector<NodeContact> cs;
+  std::vector<NodeContact> own_contacts;
+  const std::vector<NodeContact>& cs = node_contacts ? *node_contacts : own_contacts;
   if (!obstacles.empty()) {
     b.emplace(barrier(obstacles));
-    b->contacts(x, cs, lanes);
+    if (!node_contacts) b->contacts(x, own_contacts, lanes);
   }
   const auto rest = [&] {
     // F = -dE/dx for the conservative terms
@@ -318,6 +320,23 @@ void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   std::vector<NodeContact> cs;
   b.contacts(x, cs);  // once for the barrier, friction and damping
   contact_forces(x, v, obstacles, b, cs, out, body_vertex_pairs);
+}
+
+std::vector<Eigen::VectorXd> ClothModel::contact_forces_by_obstacle(
+    const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
+    const std::vector<PosedObstacle>& obstacles, const std::vector<NodeContact>& cs) const {
+  std::vector<Eigen::VectorXd> out(obstacles.size());
+  std::vector<NodeContact> mine;
+  for (size_t k = 0; k < obstacles.size(); ++k) {
+    mine.clear();  // obstacle k's contacts, renumbered for a barrier of it alone
+    for (const NodeContact& c : cs)
+      if (c.obstacle == static_cast<int>(k)) {
+        mine.push_back(c);
+        mine.back().obstacle = 0;
+      }
+    contact_forces(x, v, {obstacles[k]}, barrier({obstacles[k]}), mine, out[k]);
+  }
+  return out;
 }
 
 void ClothModel::contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -263,7 +263,9 @@ class ClothModel {
 
   /// Total force on the nodes (3 #V, N), written into F. Requires admissible(x).
   /// If `contact_force_N` is given, the per-node contact + friction force (3 #V, N) is
-  /// written there too (for reactions on the obstacle bodies).
+  /// written there too. `node_contacts`: the node contacts of barrier(obstacles) at x
+  /// (ContactBarrier::contacts), when the caller has them (ClothSubsystem takes the
+  /// obstacles' reactions from the same list); else they are computed here.
   /// `lanes`: with a helper thread, the bending force is computed on it beside the rest
   /// (the result is the same bit for bit with or without lanes; the same for jacobians()
   /// and energies()).
@@ -272,7 +274,8 @@ class ClothModel {
               const std::vector<PosedObstacle>& obstacles, Eigen::Ref<Eigen::VectorXd> F_N,
               Eigen::VectorXd* contact_force_N = nullptr,
               const SelfContactCandidates* self_candidates = nullptr,
-              TaskPair* lanes = nullptr) const;
+              TaskPair* lanes = nullptr,
+              const std::vector<NodeContact>* node_contacts = nullptr) const;
 
   /// Contact (barrier) + friction + contact damping force of `obstacles` on the nodes
   /// (3 #V, N), into `out`: the node contacts' and, with body-vertex contact, the mesh-body
@@ -283,6 +286,12 @@ class ClothModel {
                       const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
                       const std::vector<PosedObstacle>& obstacles, Eigen::VectorXd& out,
                       bool body_vertex_pairs = true) const;
+  /// The contact force (as contact_forces) of each obstacle alone (index as `obstacles`,
+  /// 3 #V each, N), from `cs`, the node contacts of barrier(obstacles) at x: equal to
+  /// contact_forces(x, v, {obstacles[k]}, out) without its distance queries.
+  std::vector<Eigen::VectorXd> contact_forces_by_obstacle(
+      const Eigen::Ref<const Eigen::VectorXd>& x_m, const Eigen::Ref<const Eigen::VectorXd>& v_m_s,
+      const std::vector<PosedObstacle>& obstacles, const std::vector<NodeContact>& cs) const;
   /// The same from the node contacts `cs` of barrier(obstacles) at x (ContactBarrier::contacts).
   void contact_forces(const Eigen::Ref<const Eigen::VectorXd>& x_m,
                       const Eigen::Ref<const Eigen::VectorXd>& v_m_s,

@@ -99,28 +99,30 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     return out;
   }
 
-  // `contact_all`: the contact force of all obstacles at s (3 #V, N), if the caller has it
-  // (forces() does): with one obstacle that is its force, and is not computed again.
+  // `contacts`: the node contacts of all obstacles at s (ContactBarrier::contacts), if the
+  // caller has them (the force evaluation does); else computed here. Each obstacle's force
+  // comes from its share of them (ClothModel::contact_forces_by_obstacle), so no distance
+  // query is repeated per obstacle.
   std::vector<SimTK::SpatialVec> reactions(const SimTK::State& s,
-                                           const Eigen::VectorXd* contact_all = nullptr) const {
+                                           const std::vector<NodeContact>* contacts = nullptr) const {
     const std::vector<PosedObstacle> all = posed(s);
     const SimTK::SimbodyMatterSubsystem& matter = getMultibodySystem().getMatterSubsystem();
     std::vector<SimTK::SpatialVec> out(all.size(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
+    if (all.empty()) return out;
     const auto xs = x(s);
     const auto vs = v(s);
-    Eigen::VectorXd F(n()), fc;
+    std::vector<NodeContact> own;
+    if (!contacts) {
+      model_->barrier(all).contacts(xs, own, lanes_.get());
+      contacts = &own;
+    }
+    const std::vector<Eigen::VectorXd> fc = model_->contact_forces_by_obstacle(xs, vs, all, *contacts);
     for (size_t k = 0; k < all.size(); ++k) {
-      // The contact and friction force of obstacle k alone: the total force against just
-      // this obstacle minus the obstacle-free force.
-      if (contact_all && all.size() == 1)
-        fc = *contact_all;
-      else
-        model_->contact_forces(xs, vs, {all[k]}, fc);
       const Eigen::Vector3d p_GB =
           to_eigen(matter.getMobilizedBody(obstacles_[k].body).getBodyTransform(s).p());
       Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
       for (int i = 0; i < n() / 3; ++i) {
-        const Eigen::Vector3d f = -fc.segment<3>(3 * i);  // reaction: opposite to the cloth's
+        const Eigen::Vector3d f = -fc[k].segment<3>(3 * i);  // reaction: opposite to the cloth's
         if (f.squaredNorm() == 0.0) continue;
         force += f;
         moment += (Eigen::Vector3d(xs.segment<3>(3 * i)) - p_GB).cross(f);
@@ -134,13 +136,14 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     Eigen::VectorXd& F = SimTK::Value<Eigen::VectorXd>::updDowncast(updCacheEntry(s, forces_)).upd();
     F.resize(n());
     const std::vector<PosedObstacle> obst = posed(s);
-    Eigen::VectorXd contact;
-    model_->forces(x(s), v(s), obst, F, obstacles_.empty() ? nullptr : &contact,
-                   self_candidates(s), lanes_.get());
+    // The node contacts once, for the cloth's forces and the obstacles' reactions.
+    std::vector<NodeContact> contacts;
+    if (!obst.empty()) model_->barrier(obst).contacts(x(s), contacts, lanes_.get());
+    model_->forces(x(s), v(s), obst, F, nullptr, self_candidates(s), lanes_.get(), &contacts);
     if (!obstacles_.empty()) {
       SimTK::Vector_<SimTK::SpatialVec>& body_forces =
           getMultibodySystem().updRigidBodyForces(s, SimTK::Stage::Dynamics);
-      const std::vector<SimTK::SpatialVec> r = reactions(s, &contact);
+      const std::vector<SimTK::SpatialVec> r = reactions(s, &contacts);
       for (size_t k = 0; k < r.size(); ++k) body_forces[obstacles_[k].body] += r[k];
     }
     return 0;

@@ -350,3 +350,38 @@ TEST(ClothModel, AnErrorOnTheHelperThreadReachesTheCaller) {
   m.forces(x0, v, {}, F2, nullptr, nullptr, &lanes);
   EXPECT_EQ(F1, F2);
 }
+
+TEST(ClothModel, PerObstacleContactForcesFromSharedContactsEqualSeparateEvaluations) {
+  // A crumpled state on a sphere with a floor just under its lowest nodes: every obstacle's
+  // force from the shared node contacts (what the reactions use) equals contact_forces()
+  // against that obstacle alone, bit for bit, and the forces with the contacts handed in
+  // equal those that compute them.
+  const ClothModel m = cloth(9, 0.3);
+  State s = contact_state(m, 9);
+  double y_min = 1e9;
+  for (Eigen::Index i = 0; i < s.x.size() / 3; ++i) y_min = std::min(y_min, s.x[3 * i + 1]);
+  Pose floor;
+  floor.p_WS = Eigen::Vector3d(0, y_min - m.contact_parameters().thickness_m -
+                                      0.5 * m.contact_parameters().dhat_m, 0);
+  s.obstacles.emplace_back(Plane{}, floor);
+  ASSERT_TRUE(m.admissible(s.x, s.obstacles));
+  std::vector<NodeContact> cs;
+  m.barrier(s.obstacles).contacts(s.x, cs);
+  int on[2] = {0, 0};
+  for (const NodeContact& c : cs) ++on[c.obstacle];
+  ASSERT_GT(on[0], 10);
+  ASSERT_GT(on[1], 0);  // the floor takes part
+  const std::vector<Eigen::VectorXd> by = m.contact_forces_by_obstacle(s.x, s.v, s.obstacles, cs);
+  ASSERT_EQ(by.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    Eigen::VectorXd alone;
+    m.contact_forces(s.x, s.v, {s.obstacles[k]}, alone);
+    EXPECT_EQ(by[k], alone) << "obstacle " << k;
+    EXPECT_GT(alone.norm(), 0.0);
+  }
+  const Eigen::Index n = s.x.size();
+  Eigen::VectorXd F1(n), F2(n);
+  m.forces(s.x, s.v, s.obstacles, F1);
+  m.forces(s.x, s.v, s.obstacles, F2, nullptr, nullptr, nullptr, &cs);
+  EXPECT_EQ(F1, F2);
+}
