@@ -91,6 +91,15 @@
 //   the hinge's first triangle (its four nodes lie in that stencil). The element blocks are
 //   summed into a fixed 3x3-block pattern and emitted once per node pair. project_psd keeps
 //   the first sum only (Gauss-Newton, PSD since every K_f >= 0): no eigen-decomposition.
+//
+// Memory layout. The element data are split by the passes that read them (bending.hpp):
+// the curvature map L and A C_B with the hinge indices (336 bytes per element) apart from
+// the stencil and the Hessian's block positions. In one 1,120-byte struct, every value or
+// gradient pass touched scattered lines of all 4,802 elements of a 50 x 50 cloth (5.4 MB).
+// Measured on that cloth, crumpled, one process: value 0.59 -> 0.44 ms, gradient 0.69 ->
+// 0.53 ms; in Example 1 the Newton node blocks got slower (3,129 -> 5,179 perf samples)
+// until the block positions (576 bytes per element, read only by add_hessian) left the
+// stencil struct too (2,883 samples).
 #include "fabricdrape/common/small_matrix.hpp"
 #include "fabricdrape/energy/bending.hpp"
 
@@ -385,11 +394,13 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
 
   // Pass 2, per triangle: stencil and L = P_free * L0.
   elements_.resize(nf);
+  curv_.resize(nf);
   for (int f = 0; f < nf; ++f) {
     Element& el = elements_[f];
+    ElementCurvature& ec = curv_[f];
     const Matrix3d& C = C_B_per_panel[mesh.triangle_panel()[f]];
     std::fill(el.node, el.node + kMaxNodes, -1);
-    std::fill(el.hinge, el.hinge + kMaxHinges, -1);
+    std::fill(ec.hinge, ec.hinge + kMaxHinges, -1);
     auto add_node = [&](int nd) {
       for (int k = 0; k < el.num_nodes; ++k)
         if (el.node[k] == nd) return k;
@@ -397,11 +408,11 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
       return el.num_nodes++;
     };
     auto add_hinge = [&](int e) {
-      for (int k = 0; k < el.num_hinges; ++k)
-        if (el.hinge[k] == e) return k;
-      el.hinge[el.num_hinges] = e;
-      for (int q = 0; q < 4; ++q) el.slot[el.num_hinges][q] = add_node(hinges_[e].node[q]);
-      return el.num_hinges++;
+      for (int k = 0; k < ec.num_hinges; ++k)
+        if (ec.hinge[k] == e) return k;
+      ec.hinge[ec.num_hinges] = e;
+      for (int q = 0; q < 4; ++q) el.slot[ec.num_hinges][q] = add_node(hinges_[e].node[q]);
+      return ec.num_hinges++;
     };
     for (int k = 0; k < 3; ++k) add_node(T(f, k));
     int own[3];  // local column of each own edge's hinge, -1 on a free edge
@@ -429,15 +440,15 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
         L0.col(col) -= 0.5 * Mslope[g](j, k) * vi;
       }
     }
-    el.L = L0;
+    ec.L = L0;
     if (nfree > 0) {
       const Eigen::MatrixXd Vf = V.leftCols(nfree);
       const Eigen::MatrixXd VCV = Vf.transpose() * C * Vf;
       const Eigen::MatrixXd VCVp = VCV.completeOrthogonalDecomposition().pseudoInverse();
       const Matrix3d Pf = Matrix3d::Identity() - Vf * VCVp * Vf.transpose() * C;
-      el.L = Pf * L0;
+      ec.L = Pf * L0;
     }
-    el.AC = mesh.rest_area_m2()(f) * C;
+    ec.AC = mesh.rest_area_m2()(f) * C;
     for (int i = 0; i < 3; ++i)
       if (own[i] >= 0 && hinges_[TE(f, i)].tri[0] == f) el.owned[el.num_owned++] = own[i];
   }
@@ -457,12 +468,14 @@ BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d>
       block_col_.push_back(c);
     }
   }
-  for (Element& el : elements_) {
-    std::fill(el.block, el.block + kMaxNodes * kMaxNodes, -1);
+  block_.assign(elements_.size() * kMaxNodes * kMaxNodes, -1);
+  for (size_t f = 0; f < elements_.size(); ++f) {
+    const Element& el = elements_[f];
+    int* block = block_.data() + f * kMaxNodes * kMaxNodes;
     for (int a = 0; a < el.num_nodes; ++a)
       for (int b = 0; b < el.num_nodes; ++b) {
         const std::vector<int>& row = cols[el.node[a]];
-        el.block[kMaxNodes * a + b] =
+        block[kMaxNodes * a + b] =
             offset[el.node[a]] +
             static_cast<int>(std::lower_bound(row.begin(), row.end(), el.node[b]) - row.begin());
       }
@@ -508,9 +521,9 @@ void BendingEnergy::eval_hinges(const double* x, bool grad, HingeValues& hs) con
   }
 }
 
-Vector3d BendingEnergy::curvature(const Element& el, const HingeValues& hs) const {
+Vector3d BendingEnergy::curvature(const ElementCurvature& ec, const HingeValues& hs) const {
   Vector3d kappa = Vector3d::Zero();
-  for (int k = 0; k < el.num_hinges; ++k) kappa += hs.psi[el.hinge[k]] * el.L.col(k);
+  for (int k = 0; k < ec.num_hinges; ++k) kappa += hs.psi[ec.hinge[k]] * ec.L.col(k);
   return kappa;
 }
 
@@ -518,11 +531,11 @@ double BendingEnergy::moments(const HingeValues& hs, std::vector<double>& m) con
   // dE_f/dpsi = L^T AC L psi: kappa = L psi (3), s = AC kappa (3), then L^T s.
   m.assign(hinges_.size(), 0.0);
   double E = 0.0;
-  for (const Element& el : elements_) {
-    const Vector3d kappa = curvature(el, hs);
-    const Vector3d s = el.AC * kappa;
+  for (const ElementCurvature& ec : curv_) {
+    const Vector3d kappa = curvature(ec, hs);
+    const Vector3d s = ec.AC * kappa;
     E += 0.5 * kappa.dot(s);
-    for (int k = 0; k < el.num_hinges; ++k) m[el.hinge[k]] += el.L.col(k).dot(s);
+    for (int k = 0; k < ec.num_hinges; ++k) m[ec.hinge[k]] += ec.L.col(k).dot(s);
   }
   return E;
 }
@@ -532,9 +545,9 @@ double BendingEnergy::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   HingeValues hs;
   eval_hinges(x.data(), false, hs);
   double E = 0.0;
-  for (const Element& el : elements_) {
-    const Vector3d kappa = curvature(el, hs);
-    E += 0.5 * kappa.dot(el.AC * kappa);
+  for (const ElementCurvature& ec : curv_) {
+    const Vector3d kappa = curvature(ec, hs);
+    E += 0.5 * kappa.dot(ec.AC * kappa);
   }
   return E;
 }
@@ -556,12 +569,12 @@ void BendingEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
   }
 }
 
-void BendingEnergy::hinge_jacobian(const Element& el, const HingeValues& hs,
-                                   Mat36x9& J) const {
+void BendingEnergy::hinge_jacobian(const ElementCurvature& ec, const Element& el,
+                                   const HingeValues& hs, Mat36x9& J) const {
   // Column k: d psi_k / dx over the element's node slots (psi = g(theta/2), chain rule).
   J.setZero();
-  for (int k = 0; k < el.num_hinges; ++k) {
-    const int e = el.hinge[k];
+  for (int k = 0; k < ec.num_hinges; ++k) {
+    const int e = ec.hinge[k];
     for (int q = 0; q < 4; ++q) J.block<3, 1>(3 * el.slot[k][q], k) = hs.dps[e] * hs.grad[e].segment<3>(3 * q);
   }
 }
@@ -579,17 +592,19 @@ void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Trip
   Vec12 gth;
   Mat12 hth;
   std::vector<double> acc(9 * block_row_.size(), 0.0);  // 3x3 blocks, column-major
-  for (const Element& el : elements_) {
+  for (size_t f = 0; f < elements_.size(); ++f) {
+    const Element& el = elements_[f];
+    const ElementCurvature& ec = curv_[f];
     const int nn = el.num_nodes;
-    hinge_jacobian(el, hs, J);
+    hinge_jacobian(ec, el, hs, J);
     // J K J^T = (J L^T) AC (J L^T)^T
-    JL.topRows(3 * nn).noalias() = J.topRows(3 * nn) * el.L.transpose();
+    JL.topRows(3 * nn).noalias() = J.topRows(3 * nn) * ec.L.transpose();
     H.topLeftCorner(3 * nn, 3 * nn).noalias() =
-        JL.topRows(3 * nn) * el.AC * JL.topRows(3 * nn).transpose();
+        JL.topRows(3 * nn) * ec.AC * JL.topRows(3 * nn).transpose();
     if (!project_psd) {
       // + m_e d2psi_e/dx2 = m_e (d2ps grad grad^T + dps hess theta) for the owned hinges.
       for (int o = 0; o < el.num_owned; ++o) {
-        const int k = el.owned[o], e = el.hinge[k];
+        const int k = el.owned[o], e = ec.hinge[k];
         const Hinge& h = hinges_[e];
         Vector3d p[4];
         for (int q = 0; q < 4; ++q) p[q] = Eigen::Map<const Vector3d>(x.data() + 3 * h.node[q]);
@@ -605,7 +620,7 @@ void BendingEnergy::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Trip
     }
     for (int a = 0; a < nn; ++a)
       for (int b = 0; b < nn; ++b)
-        Eigen::Map<Matrix3d>(acc.data() + 9 * el.block[kMaxNodes * a + b]) +=
+        Eigen::Map<Matrix3d>(acc.data() + 9 * block_[(f * kMaxNodes + a) * kMaxNodes + b]) +=
             H.block<3, 3>(3 * a, 3 * b);
   }
   hess.reserve(hess.size() + acc.size());
@@ -628,18 +643,20 @@ void BendingEnergy::add_hessian_node_blocks(const Eigen::Ref<const Eigen::Vector
   // j_ak = dpsi_k/dx_a. Measured on a 50 x 50 cloth: 9-10 ms per call with the dense 3 x 9
   // products, 2.5 ms summing K_kl j_ak j_al^T over hinge pairs, 1.4 ms this way.
   Matrix3d G[kMaxNodes];
-  for (const Element& el : elements_) {
+  for (size_t f = 0; f < elements_.size(); ++f) {
+    const Element& el = elements_[f];
+    const ElementCurvature& ec = curv_[f];
     const int nn = el.num_nodes;
     for (int a = 0; a < nn; ++a) G[a].setZero();
-    for (int k = 0; k < el.num_hinges; ++k) {
-      const int e = el.hinge[k];
-      const Vector3d Lk = hs.dps[e] * el.L.col(k);
+    for (int k = 0; k < ec.num_hinges; ++k) {
+      const int e = ec.hinge[k];
+      const Vector3d Lk = hs.dps[e] * ec.L.col(k);
       for (int q = 0; q < 4; ++q)
         G[el.slot[k][q]].noalias() += Lk * hs.grad[e].segment<3>(3 * q).transpose();
     }
     for (int a = 0; a < nn; ++a)
       Eigen::Map<Matrix3d>(acc.data() + 9 * el.node[a]).noalias() +=
-          G[a].transpose() * (el.AC * G[a]);
+          G[a].transpose() * (ec.AC * G[a]);
   }
   hess.reserve(hess.size() + acc.size());
   for (int v = 0; v < num_nodes_; ++v)
@@ -651,8 +668,8 @@ Eigen::MatrixX3d BendingEnergy::curvatures(const Eigen::Ref<const Eigen::VectorX
   check_x(x);
   HingeValues hs;
   eval_hinges(x.data(), false, hs);
-  Eigen::MatrixX3d k(elements_.size(), 3);
-  for (size_t f = 0; f < elements_.size(); ++f) k.row(f) = curvature(elements_[f], hs).transpose();
+  Eigen::MatrixX3d k(curv_.size(), 3);
+  for (size_t f = 0; f < curv_.size(); ++f) k.row(f) = curvature(curv_[f], hs).transpose();
   return k;
 }
 

@@ -101,20 +101,26 @@ class BendingEnergy : public EnergyTerm {
     int node[4];
     int tri[2];
   };
-  // Per-triangle element data, fixed size; unused slots are -1 (nodes, hinges) or 0 (L, K).
-  struct Element {
-    int node[kMaxNodes];       // global node of each local node slot
-    int hinge[kMaxHinges];     // global hinge (edge) index of each local hinge column
-    int slot[kMaxHinges][4];   // local node slots of each local hinge's (a, b, c, d)
-    int num_nodes = 0, num_hinges = 0;
-    int owned[3];              // local hinge columns whose d2 psi term this element adds
-    int num_owned = 0;
-    int block[kMaxNodes * kMaxNodes];  // node pair (a, b) -> index into the block pattern
+  // Per-triangle element data in three arrays, by the passes that read them: every value,
+  // gradient and Hessian pass reads ElementCurvature (kappa = L psi, E = 1/2 kappa^T AC
+  // kappa); the Hessian passes also read the stencil (Element), and the full Hessian the
+  // element's block positions (block_). Kept apart, a pass streams only what it uses
+  // (bending.cpp, "Memory layout"). Unused slots are -1 (nodes, hinges) or 0 (L).
+  struct ElementCurvature {
     Mat3x9 L;                  // psi (local hinges) -> kappa Voigt, 1/m
     // A_f C_B, N*m^3: E_f = 1/2 kappa^T AC kappa = 1/2 psi^T K psi with K = L^T AC L. The
     // products go through L and AC (rank 3) rather than the 9 x 9 K: a third of the memory
     // streamed per element and fewer operations in every pass.
     Eigen::Matrix3d AC;
+    int hinge[kMaxHinges];     // global hinge (edge) index of each local hinge column
+    int num_hinges = 0;
+  };
+  struct Element {
+    int node[kMaxNodes];       // global node of each local node slot
+    int slot[kMaxHinges][4];   // local node slots of each local hinge's (a, b, c, d)
+    int num_nodes = 0;
+    int owned[3];              // local hinge columns whose d2 psi term this element adds
+    int num_owned = 0;
   };
   // Per-call hinge values, per mesh edge (struct of arrays: the element passes read psi
   // alone): psi, dpsi/dtheta, d2psi/dtheta2 and, when gradients are asked for,
@@ -128,9 +134,10 @@ class BendingEnergy : public EnergyTerm {
   // on a collapsed or non-finite hinge.
   void eval_hinges(const double* x, bool grad, HingeValues& hs) const;
   // kappa_f = L psi of element e (Voigt, 1/m).
-  Eigen::Vector3d curvature(const Element& e, const HingeValues& hs) const;
+  Eigen::Vector3d curvature(const ElementCurvature& e, const HingeValues& hs) const;
   // J = d psi / dx of the element's hinges (36 x 9, zero beyond its nodes and hinges).
-  void hinge_jacobian(const Element& e, const HingeValues& hs, Mat36x9& J) const;
+  void hinge_jacobian(const ElementCurvature& c, const Element& e, const HingeValues& hs,
+                      Mat36x9& J) const;
   // m_e = dE/dpsi_e summed over the elements, #hinges.
   double moments(const HingeValues& hs, std::vector<double>& m) const;
   void check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const;
@@ -138,7 +145,10 @@ class BendingEnergy : public EnergyTerm {
   int num_nodes_;
   std::vector<Hinge> hinges_;  // indexed by mesh edge; boundary edges have node[0] = -1
   std::vector<int> interior_;  // indices of the interior edges (real hinges)
-  std::vector<Element> elements_;
+  std::vector<ElementCurvature> curv_;  // per triangle
+  std::vector<Element> elements_;       // per triangle
+  // Per triangle, kMaxNodes^2 entries: node slot pair (a, b) -> index into the block pattern.
+  std::vector<int> block_;
   // Sparsity pattern of the Hessian in 3x3 node blocks (row node, column node): add_hessian
   // sums the element blocks into it and emits each block once (6x fewer triplets than one
   // 36x36 block per element).

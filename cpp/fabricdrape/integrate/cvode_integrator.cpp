@@ -215,7 +215,10 @@ struct CvodeIntegrator::Impl {
                                 std::to_string(s->C.rows()) + " x " +
                                 std::to_string(s->C.cols()) + ", expected " +
                                 std::to_string(n) + " x " + std::to_string(n));
-        if (!detail::all_finite(s->K) || !detail::all_finite(s->C)) return 1;
+        bool finite[2] = {true, true};
+        run_pair(s->problem.lanes(), [&] { finite[0] = detail::all_finite(s->K); },
+                 [&] { finite[1] = detail::all_finite(s->C); });
+        if (!finite[0] || !finite[1]) return 1;
         s->symmetric = s->problem.jacobians_symmetric() ||
                        (detail::is_symmetric(s->K) && detail::is_symmetric(s->C));
         s->have_jacobians = true;
@@ -260,7 +263,24 @@ struct CvodeIntegrator::Impl {
       Eigen::Map<const Eigen::VectorXd> r_x(bp, n), r_v(bp + n, n);
       Eigen::Map<Eigen::VectorXd> d_x(xp, n), d_v(xp + n, n);
       s->rhs_n = s->masses.cwiseProduct(r_v);
-      s->rhs_n.noalias() += g * (s->K * r_x);
+      if (s->symmetric) {
+        // K = K^T (symmetric Jacobians), so entry i of K r_x is column i's dot product
+        // with r_x: two independent halves of the rows, side by side when the problem has
+        // a helper thread (the same bits either way; the last bits may differ from Eigen's
+        // column-major product).
+        const Eigen::SparseMatrix<double>& K = s->K;
+        double* out = s->rhs_n.data();
+        run_halves(s->problem.lanes(), static_cast<int>(n), [&](int lo, int hi, int) {
+          for (int j = lo; j < hi; ++j) {
+            double acc = out[j];
+            for (Eigen::SparseMatrix<double>::InnerIterator it(K, j); it; ++it)
+              acc += it.value() * (g * r_x[it.index()]);
+            out[j] = acc;
+          }
+        });
+      } else {
+        s->rhs_n.noalias() += g * (s->K * r_x);
+      }
       if (!s->reduced.solve(s->rhs_n, s->dv_n, s->own)) return SUNLS_PACKAGE_FAIL_REC;
       d_v = s->dv_n;
       d_x = r_x + g * s->dv_n;

@@ -105,7 +105,32 @@ void ReducedSystem::assemble(const SparseMatrixD& K, const SparseMatrixD& C, dou
       map_c_ = positions_in(A_, C);
     else
       map_c_.clear();
+    const auto identity = [](const std::vector<int>& map) {
+      for (size_t k = 0; k < map.size(); ++k)
+        if (map[k] != static_cast<int>(k)) return false;
+      return true;
+    };
+    same_as_a_ = map_k_.size() == static_cast<size_t>(A_.nonZeros()) && identity(map_k_) &&
+                 (!has_c || (map_c_.size() == map_k_.size() && identity(map_c_)));
     maps_valid_ = true;
+  }
+  if (repeated && same_as_a_) {
+    // One streaming pass instead of a fill and three scatters (the cloth's K and C share
+    // its 1-ring block pattern, block_pattern.hpp): measured 1.4 % of Example 1's samples.
+    double* v = A_.valuePtr();
+    const double* kv = K.valuePtr();
+    const Eigen::Index nnz = A_.nonZeros();
+    // Same operation order as the scatter below ((0 + M) - a C - b K), so bit for bit equal.
+    const double* cv = has_c ? C.valuePtr() : nullptr;
+    if (cv)
+      for (Eigen::Index k = 0; k < nnz; ++k) v[k] = -a * cv[k] - b * kv[k];
+    else
+      for (Eigen::Index k = 0; k < nnz; ++k) v[k] = -b * kv[k];
+    for (size_t k = 0; k < map_m_.size(); ++k) {
+      const int d = map_m_[k];
+      v[d] = (cv ? M_.valuePtr()[k] - a * cv[d] : M_.valuePtr()[k]) - b * kv[d];
+    }
+    return;
   }
   if (repeated) {
     double* v = A_.valuePtr();

@@ -85,6 +85,9 @@ class FABRICDRAPE_CVODE_API ReducedSystem {
   std::vector<SparseMatrixD::StorageIndex> k_outer_, k_inner_, c_outer_, c_inner_;
   std::vector<int> map_m_, map_c_, map_k_;
   bool patterns_seen_ = false, maps_valid_ = false;
+  // K (and C, if any) have exactly A's pattern (map_k_, map_c_ are the identity): A's
+  // values are then -a C - b K entry by entry, plus M on the diagonal.
+  bool same_as_a_ = false;
   Eigen::VectorXd z_tmp_;
 };
 

@@ -216,8 +216,9 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
   };
   run_pair(scene_.cloth().lanes(), others, membrane);
   if (pattern_.add(K_, K, K_cache_, &outside_) && pattern_.add(C_, C, C_cache_, &outside_C_)) {
-    pattern_.symmetrize(K);
-    pattern_.symmetrize(C);
+    // Two passes over 150,000 values each at 50 x 50 nodes, side by side.
+    run_pair(scene_.cloth().lanes(), [&] { pattern_.symmetrize(K); },
+             [&] { pattern_.symmetrize(C); });
     add_symmetric_part(outside_, K);
     add_symmetric_part(outside_C_, C);  // the self-contact pairs' damping and friction
     return ForceStatus::ok;
