@@ -116,7 +116,9 @@ void ReducedSystem::assemble(const SparseMatrixD& K, const SparseMatrixD& C, dou
   }
   if (repeated && same_as_a_) {
     // One streaming pass instead of a fill and three scatters (the cloth's K and C share
-    // its 1-ring block pattern, block_pattern.hpp): measured 1.4 % of Example 1's samples.
+    // its 1-ring block pattern, block_pattern.hpp). Measured in Example 1's first second:
+    // 2.8 % of the calling thread's perf samples before, 2.4-2.8 % after (the pass is
+    // bound by memory: three arrays of 154,000 values at 50 x 50 nodes).
     double* v = A_.valuePtr();
     const double* kv = K.valuePtr();
     const Eigen::Index nnz = A_.nonZeros();

@@ -78,7 +78,8 @@ class SecondOrderProblem {
   virtual bool jacobians_symmetric() const { return false; }
 
   /// A helper thread the integrators may use for their own work (the factorisation's two
-  /// independent halves), or null (the default). The problem owns it; it must outlive the
+  /// independent halves; CVODE's finiteness checks of K and C and, with symmetric
+  /// Jacobians, the halves of K r_x), or null (the default). The problem owns it; it must outlive the
   /// integrator. Results must not depend on it (BlockCholesky::factorize).
   virtual TaskPair* lanes() { return nullptr; }
 
