@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <optional>
 #include <utility>
 #include <variant>
 
@@ -262,20 +261,15 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
                         const std::vector<PosedObstacle>& obstacles,
                         Eigen::Ref<Eigen::VectorXd> F, Eigen::VectorXd* contact_force,
                         const SelfContactCandidates* sc, TaskPair* lanes,
-                        const std::vector<NodeContact>* node_contacts) const {
+                        std::vector<Eigen::VectorXd>* contact_force_by_obstacle) const {
   // Bending (a hinge angle per edge: the costliest elastic term) into its own gradient, on
   // the helper lane when there is one; subtracted last either way, so the sum is the same.
   Eigen::VectorXd grad_bending = Eigen::VectorXd::Zero(x.size());
   const auto bending = [&] { bending_->add_gradient(x, grad_bending); };
   // The node contacts first, their distance queries in two halves side by side: against a
   // mesh body (an AABB tree query per node) they are most of a force evaluation.
-  std::optional<ContactBarrier> b;
-  std::vector<NodeContact> own_contacts;
-  const std::vector<NodeContact>& cs = node_contacts ? *node_contacts : own_contacts;
-  if (!obstacles.empty()) {
-    b.emplace(barrier(obstacles));
-    if (!node_contacts) b->contacts(x, own_contacts, lanes);
-  }
+  std::vector<NodeContact> cs;
+  if (!obstacles.empty()) barrier(obstacles).contacts(x, cs, lanes);
   const auto rest = [&] {
     // F = -dE/dx for the conservative terms
     Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
@@ -298,12 +292,19 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
     if (options_.damping.membrane_beta_s > 0)
       membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, F);
     if (!obstacles.empty()) {
-      Eigen::VectorXd fc;
-      contact_forces(x, v, obstacles, *b, cs, fc);
+      // The contact force is the sum of the obstacles' own forces, in obstacle order, so
+      // the parts handed out for the reactions add up to it exactly.
+      std::vector<Eigen::VectorXd> own_parts;
+      std::vector<Eigen::VectorXd>& parts =
+          contact_force_by_obstacle ? *contact_force_by_obstacle : own_parts;
+      parts = contact_forces_by_obstacle(x, v, obstacles, cs);
+      Eigen::VectorXd fc = parts[0];
+      for (size_t k = 1; k < parts.size(); ++k) fc += parts[k];
       F += fc;
       if (contact_force) *contact_force = std::move(fc);
-    } else if (contact_force) {
-      contact_force->setZero(x.size());
+    } else {
+      if (contact_force) contact_force->setZero(x.size());
+      if (contact_force_by_obstacle) contact_force_by_obstacle->clear();
     }
   };
   run_pair(lanes, rest, bending);

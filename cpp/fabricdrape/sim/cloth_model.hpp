@@ -263,9 +263,9 @@ class ClothModel {
 
   /// Total force on the nodes (3 #V, N), written into F. Requires admissible(x).
   /// If `contact_force_N` is given, the per-node contact + friction force (3 #V, N) is
-  /// written there too. `node_contacts`: the node contacts of barrier(obstacles) at x
-  /// (ContactBarrier::contacts), when the caller has them (ClothSubsystem takes the
-  /// obstacles' reactions from the same list); else they are computed here.
+  /// written there too. The contact force is the sum, in obstacle order, of each obstacle's
+  /// own (contact_forces_by_obstacle); `contact_force_by_obstacle`, if given, receives those
+  /// parts (ClothSubsystem's reactions on the obstacle bodies).
   /// `lanes`: with a helper thread, the bending force is computed on it beside the rest
   /// (the result is the same bit for bit with or without lanes; the same for jacobians()
   /// and energies()).
@@ -275,7 +275,7 @@ class ClothModel {
               Eigen::VectorXd* contact_force_N = nullptr,
               const SelfContactCandidates* self_candidates = nullptr,
               TaskPair* lanes = nullptr,
-              const std::vector<NodeContact>* node_contacts = nullptr) const;
+              std::vector<Eigen::VectorXd>* contact_force_by_obstacle = nullptr) const;
 
   /// Contact (barrier) + friction + contact damping force of `obstacles` on the nodes
   /// (3 #V, N), into `out`: the node contacts' and, with body-vertex contact, the mesh-body

@@ -99,24 +99,24 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     return out;
   }
 
-  // `contacts`: the node contacts of all obstacles at s (ContactBarrier::contacts), if the
-  // caller has them (the force evaluation does); else computed here. Each obstacle's force
-  // comes from its share of them (ClothModel::contact_forces_by_obstacle), so no distance
-  // query is repeated per obstacle.
-  std::vector<SimTK::SpatialVec> reactions(const SimTK::State& s,
-                                           const std::vector<NodeContact>* contacts = nullptr) const {
+  // `by_obstacle`: each obstacle's contact force on the nodes at s (3 #V each, N), if the
+  // caller has it (the force evaluation makes it as part of the cloth's force); else
+  // computed here from the node contacts (ClothModel::contact_forces_by_obstacle).
+  std::vector<SimTK::SpatialVec> reactions(
+      const SimTK::State& s, const std::vector<Eigen::VectorXd>* by_obstacle = nullptr) const {
     const std::vector<PosedObstacle> all = posed(s);
     const SimTK::SimbodyMatterSubsystem& matter = getMultibodySystem().getMatterSubsystem();
     std::vector<SimTK::SpatialVec> out(all.size(), SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0)));
     if (all.empty()) return out;
     const auto xs = x(s);
-    const auto vs = v(s);
-    std::vector<NodeContact> own;
-    if (!contacts) {
-      model_->barrier(all).contacts(xs, own, lanes_.get());
-      contacts = &own;
+    std::vector<Eigen::VectorXd> own;
+    if (!by_obstacle) {
+      std::vector<NodeContact> contacts;
+      model_->barrier(all).contacts(xs, contacts, lanes_.get());
+      own = model_->contact_forces_by_obstacle(xs, v(s), all, contacts);
+      by_obstacle = &own;
     }
-    const std::vector<Eigen::VectorXd> fc = model_->contact_forces_by_obstacle(xs, vs, all, *contacts);
+    const std::vector<Eigen::VectorXd>& fc = *by_obstacle;
     for (size_t k = 0; k < all.size(); ++k) {
       const Eigen::Vector3d p_GB =
           to_eigen(matter.getMobilizedBody(obstacles_[k].body).getBodyTransform(s).p());
@@ -136,14 +136,13 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     Eigen::VectorXd& F = SimTK::Value<Eigen::VectorXd>::updDowncast(updCacheEntry(s, forces_)).upd();
     F.resize(n());
     const std::vector<PosedObstacle> obst = posed(s);
-    // The node contacts once, for the cloth's forces and the obstacles' reactions.
-    std::vector<NodeContact> contacts;
-    if (!obst.empty()) model_->barrier(obst).contacts(x(s), contacts, lanes_.get());
-    model_->forces(x(s), v(s), obst, F, nullptr, self_candidates(s), lanes_.get(), &contacts);
+    // Each obstacle's contact force once, for the cloth's force and the obstacle's reaction.
+    std::vector<Eigen::VectorXd> by_obstacle;
+    model_->forces(x(s), v(s), obst, F, nullptr, self_candidates(s), lanes_.get(), &by_obstacle);
     if (!obstacles_.empty()) {
       SimTK::Vector_<SimTK::SpatialVec>& body_forces =
           getMultibodySystem().updRigidBodyForces(s, SimTK::Stage::Dynamics);
-      const std::vector<SimTK::SpatialVec> r = reactions(s, &contacts);
+      const std::vector<SimTK::SpatialVec> r = reactions(s, &by_obstacle);
       for (size_t k = 0; k < r.size(); ++k) body_forces[obstacles_[k].body] += r[k];
     }
     return 0;

@@ -354,8 +354,8 @@ TEST(ClothModel, AnErrorOnTheHelperThreadReachesTheCaller) {
 TEST(ClothModel, PerObstacleContactForcesFromSharedContactsEqualSeparateEvaluations) {
   // A crumpled state on a sphere with a floor just under its lowest nodes: every obstacle's
   // force from the shared node contacts (what the reactions use) equals contact_forces()
-  // against that obstacle alone, bit for bit, and the forces with the contacts handed in
-  // equal those that compute them.
+  // against that obstacle alone, bit for bit, and the forces that hand out those parts
+  // equal those that do not, and hand out exactly these parts.
   const ClothModel m = cloth(9, 0.3);
   State s = contact_state(m, 9);
   double y_min = 1e9;
@@ -382,6 +382,9 @@ TEST(ClothModel, PerObstacleContactForcesFromSharedContactsEqualSeparateEvaluati
   const Eigen::Index n = s.x.size();
   Eigen::VectorXd F1(n), F2(n);
   m.forces(s.x, s.v, s.obstacles, F1);
-  m.forces(s.x, s.v, s.obstacles, F2, nullptr, nullptr, nullptr, &cs);
+  std::vector<Eigen::VectorXd> parts;
+  m.forces(s.x, s.v, s.obstacles, F2, nullptr, nullptr, nullptr, &parts);
   EXPECT_EQ(F1, F2);
+  ASSERT_EQ(parts.size(), 2u);
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(parts[k], by[k]) << "obstacle " << k;
 }
