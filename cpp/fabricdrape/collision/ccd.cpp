@@ -14,18 +14,15 @@ namespace {
 
 using Eigen::Vector3d;
 
-// Additive CCD of one pair (header comment; Li et al. 2021, Algorithm 1). `x` holds the
-// four points at t = 0, `dx` their displacements over the whole step; `edge_edge` selects
-// the distance and the rate bound. Returns the pair's safe time of impact, or tmax + 1 when
-// the pair stays safe over [0, tmax]. Requires d(x) > xi (checked by the caller).
-double additive_ccd(Vector12d x, Vector12d dx, bool edge_edge, double xi, double tmax,
-                    double eta, int max_iterations) {
-  const auto d2 = [edge_edge](const Vector12d& y) {
-    return edge_edge ? edge_edge_distance2(y.segment<3>(0), y.segment<3>(3), y.segment<3>(6),
-                                           y.segment<3>(9))
-                     : point_triangle_distance2(y.segment<3>(0), y.segment<3>(3),
-                                                y.segment<3>(6), y.segment<3>(9));
-  };
+// One pair's displacements over the step with their mean removed (a common translation
+// changes no distance), and the bound lp on the rate at which its distance can shrink
+// (header comment, step 1).
+struct RelativeMotion {
+  Vector12d dx;
+  double lp = 0.0;
+};
+
+RelativeMotion relative_motion(Vector12d dx, bool edge_edge) {
   const Vector3d mean = 0.25 * (dx.segment<3>(0) + dx.segment<3>(3) + dx.segment<3>(6) +
                                 dx.segment<3>(9));
   double n[4];
@@ -33,18 +30,49 @@ double additive_ccd(Vector12d x, Vector12d dx, bool edge_edge, double xi, double
     dx.segment<3>(3 * k) -= mean;
     n[k] = dx.segment<3>(3 * k).norm();
   }
-  const double lp = edge_edge ? std::max(n[0], n[1]) + std::max(n[2], n[3])
-                              : n[0] + std::max({n[1], n[2], n[3]});
-  if (!(lp > 0.0)) return tmax + 1.0;  // no relative motion: the distance is constant
-  double d = std::sqrt(d2(x));
+  return {dx, edge_edge ? std::max(n[0], n[1]) + std::max(n[2], n[3])
+                        : n[0] + std::max({n[1], n[2], n[3]})};
+}
+
+double pair_distance2(const Vector12d& y, bool edge_edge) {
+  return edge_edge ? edge_edge_distance2(y.segment<3>(0), y.segment<3>(3), y.segment<3>(6),
+                                         y.segment<3>(9))
+                   : point_triangle_distance2(y.segment<3>(0), y.segment<3>(3),
+                                              y.segment<3>(6), y.segment<3>(9));
+}
+
+// A lower bound on the pair's distance from bounding spheres: for a point and a triangle
+// |p - c| - R (c the centroid, R its farthest corner), for two edges |m_a - m_b| minus
+// their half lengths (m the midpoints). About a tenth of an exact distance's cost.
+double sphere_distance_bound(const Vector12d& y, bool edge_edge) {
+  const Vector3d a = y.segment<3>(0), b = y.segment<3>(3), c = y.segment<3>(6),
+                 d = y.segment<3>(9);
+  if (edge_edge)
+    return (0.5 * (a + b - c - d)).norm() - 0.5 * ((b - a).norm() + (d - c).norm());
+  const Vector3d m = (b + c + d) / 3.0;
+  return (a - m).norm() -
+         std::sqrt(std::max({(b - m).squaredNorm(), (c - m).squaredNorm(), (d - m).squaredNorm()}));
+}
+
+// Additive CCD of one pair (header comment; Li et al. 2021, Algorithm 1). `x` holds the
+// four points at t = 0 and `m` their relative motion over the whole step, `d0` the
+// distance at t = 0 (> xi, checked by the caller); `edge_edge` selects the distance.
+// Returns the pair's safe time of impact, or tmax + 1 when the pair stays safe over
+// [0, tmax].
+double additive_ccd(Vector12d x, const RelativeMotion& m, double d0, bool edge_edge, double xi,
+                    double tmax, double eta, int max_iterations) {
+  if (!(m.lp > 0.0)) return tmax + 1.0;  // no relative motion: the distance is constant
   // The gap d - xi is evaluated as (d^2 - xi^2) / (d + xi), the paper's form.
-  double gap = (d * d - xi * xi) / (d + xi);
+  double gap = (d0 * d0 - xi * xi) / (d0 + xi);
   const double target = (1.0 - eta) * gap;
   double t = 0.0;
   for (int it = 0; it < max_iterations; ++it) {
-    const double tl = eta * gap / lp;
-    x += tl * dx;
-    d = std::sqrt(d2(x));
+    const double tl = eta * gap / m.lp;
+    // The first advance past tmax ends the pair (t = 0 cannot be returned), so its
+    // distance need not be evaluated.
+    if (it == 0 && tl > tmax) return tmax + 1.0;
+    x += tl * m.dx;
+    const double d = std::sqrt(pair_distance2(x, edge_edge));
     gap = (d * d - xi * xi) / (d + xi);
     if (t > 0.0 && gap < target) return t;
     t += tl;
@@ -77,30 +105,37 @@ void check_ccd_inputs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Vecto
   vl.throw_if_any();
 }
 
-/// Additive CCD of the listed pairs of one kind (point-triangle, or edge-edge when `ee`;
-/// pairs sharing a node skipped): the smallest time of impact, or 1, and its pair in
-/// `limiting` (left as it is when none comes before 1). Inputs checked by the caller.
-double trace_kind(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
-                  const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
-                  const std::vector<std::array<int, 2>>& pairs, bool ee,
-                  const CcdOptions& options, CcdPair& limiting) {
+/// Additive CCD of the pairs [begin, end) of one kind (point-triangle, or edge-edge when
+/// `ee`; pairs sharing a node skipped), continuing a pass whose smallest time of impact so
+/// far is `t` (1 at the start): lowers `t` to each pair's time of impact at or below it and
+/// sets `limiting` to that pair (a later pair at an equal time takes over). Inputs checked
+/// by the caller.
+using PairIt = std::vector<std::array<int, 2>>::const_iterator;
+void trace_kind(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
+                PairIt begin, PairIt end, bool ee, const CcdOptions& options, double& t,
+                CcdPair& limiting) {
   const Eigen::MatrixX3i& F = mesh.triangles();
   const Eigen::MatrixX2i& E = mesh.edges();
   const auto P0 = [&](int i) { return Vector3d(x0.segment<3>(3 * i)); };
   const auto P1 = [&](int i) { return Vector3d(x1.segment<3>(3 * i)); };
-  double t = 1.0;
   const double eta = options.conservative_rescaling;
+  const double xi = min_separation_m;
   const auto run = [&](const int (&nodes)[4]) {
     Vector12d x, dx;
     for (int k = 0; k < 4; ++k) {
       x.segment<3>(3 * k) = P0(nodes[k]);
       dx.segment<3>(3 * k) = P1(nodes[k]) - P0(nodes[k]);
     }
-    const double d0 = std::sqrt(
-        ee ? edge_edge_distance2(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9))
-           : point_triangle_distance2(x.segment<3>(0), x.segment<3>(3), x.segment<3>(6),
-                                      x.segment<3>(9)));
-    if (!(d0 > min_separation_m))
+    const RelativeMotion m = relative_motion(dx, ee);
+    // A pair whose bounding spheres are so far apart that even its first advance,
+    // eta (d0 - xi) / lp >= eta (lb - xi) / lp, passes t is safe without an exact
+    // distance (additive_ccd would return at its first advance); the factor keeps the
+    // bound's rounding on the safe side. Then d0 > lb > xi, so the start check holds too.
+    const double lb = sphere_distance_bound(x, ee);
+    if (lb > xi && m.lp * t < eta * (lb - xi) * (1.0 - 1e-12)) return;
+    const double d0 = std::sqrt(pair_distance2(x, ee));
+    if (!(d0 > xi))
       throw SimulationError(
           std::string("max_safe_fraction: the start state x0 already has ") +
           (ee ? "edges (" : "node ") + std::to_string(nodes[0]) +
@@ -109,13 +144,14 @@ double trace_kind(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>
           (ee ? "" : "-" + std::to_string(nodes[3])) + ") at distance " + format_number(d0) +
           " m <= min_separation_m = " + format_number(min_separation_m) + " m");
     // Only pairs that could end before the current minimum matter: tmax = t.
-    const double toi = additive_ccd(x, dx, ee, min_separation_m, t, eta, options.max_iterations);
+    const double toi = additive_ccd(x, m, d0, ee, xi, t, eta, options.max_iterations);
     if (toi <= t) {
       t = toi;
       limiting = CcdPair{ee, {{nodes[0], nodes[1], nodes[2], nodes[3]}}};
     }
   };
-  for (const auto& [p, q] : pairs) {
+  for (PairIt it = begin; it != end; ++it) {
+    const auto& [p, q] = *it;
     if (ee) {
       const int nodes[4] = {E(p, 0), E(p, 1), E(q, 0), E(q, 1)};
       if (nodes[0] == nodes[2] || nodes[0] == nodes[3] || nodes[1] == nodes[2] ||
@@ -128,29 +164,42 @@ double trace_kind(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>
       run(nodes);
     }
   }
-  return t;
 }
 
-/// Additive CCD of every listed pair: the smallest time of impact, or 1. The two kinds run
-/// side by side with `lanes`; the result and `limiting` are those of one pass over the
-/// point-triangle pairs and then the edge-edge pairs (a later pair at an equal or earlier
-/// time takes over): the minimum does not depend on the order, and an edge-edge pair found
-/// before 1 at a time <= the point-triangle minimum would have taken over in that pass too.
-/// The first pair already too close at x0 throws, point-triangle pairs first.
+/// Additive CCD of every listed pair: the smallest time of impact, or 1. With `lanes` the
+/// caller traces the point-triangle pairs and then the first edge-edge pairs, the helper the
+/// rest of the edge-edge pairs (split so that both trace about as many pairs); the result
+/// and `limiting` are those of one pass over the point-triangle pairs and then the edge-edge
+/// pairs (a later pair at an equal or earlier time takes over): a pair's time of impact at
+/// or below a pass's running minimum does not depend on that minimum, so the minimum does
+/// not depend on the split, and a helper pair found before 1 at a time <= the caller's
+/// minimum would have taken over in the one pass too. The first pair already too close at
+/// x0 throws, the caller's pairs first (so point-triangle pairs first).
 double trace_pairs(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                    const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                    const std::vector<std::array<int, 2>>& point_triangle,
                    const std::vector<std::array<int, 2>>& edge_edge, const CcdOptions& options,
                    CcdPair* limiting, TaskPair* lanes) {
-  CcdPair pt_pair, ee_pair;
-  double t_pt = 1.0, t_ee = 1.0;
+  CcdPair here_pair, there_pair;
+  double t_here = 1.0, t_there = 1.0;
+  const size_t n_pt = point_triangle.size(), n_ee = edge_edge.size();
+  const size_t split = n_ee > n_pt ? (n_ee - n_pt) / 2 : 0;
+  const PairIt ee_split = edge_edge.begin() + static_cast<std::ptrdiff_t>(split);
   run_pair(
       lanes,
-      [&] { t_pt = trace_kind(mesh, x0, x1, min_separation_m, point_triangle, false, options, pt_pair); },
-      [&] { t_ee = trace_kind(mesh, x0, x1, min_separation_m, edge_edge, true, options, ee_pair); });
-  const bool ee_wins = ee_pair.nodes[0] >= 0 && t_ee <= t_pt;
-  if (limiting) *limiting = ee_wins ? ee_pair : pt_pair;
-  return std::min(t_pt, t_ee);
+      [&] {
+        trace_kind(mesh, x0, x1, min_separation_m, point_triangle.begin(), point_triangle.end(),
+                   false, options, t_here, here_pair);
+        trace_kind(mesh, x0, x1, min_separation_m, edge_edge.begin(), ee_split, true, options,
+                   t_here, here_pair);
+      },
+      [&] {
+        trace_kind(mesh, x0, x1, min_separation_m, ee_split, edge_edge.end(), true, options,
+                   t_there, there_pair);
+      });
+  const bool there_wins = there_pair.nodes[0] >= 0 && t_there <= t_here;
+  if (limiting) *limiting = there_wins ? there_pair : here_pair;
+  return std::min(t_here, t_there);
 }
 
 }  // namespace
@@ -174,8 +223,9 @@ double pair_safe_fraction(const char* who, const Vector12d& x0, const Vector12d&
   if (!(d0 > min_separation_m))
     throw SimulationError(std::string(who) + ": the start distance " + format_number(d0) +
                           " m is <= min_separation_m = " + format_number(min_separation_m) + " m");
-  return std::min(1.0, additive_ccd(x0, dx, edge_edge, min_separation_m, 1.0,
-                                    options.conservative_rescaling, options.max_iterations));
+  return std::min(1.0, additive_ccd(x0, relative_motion(dx, edge_edge), d0, edge_edge,
+                                    min_separation_m, 1.0, options.conservative_rescaling,
+                                    options.max_iterations));
 }
 
 }  // namespace

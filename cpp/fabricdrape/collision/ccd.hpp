@@ -15,7 +15,9 @@
 // 90 % of the provable safe distance and the pair stops at 10 % of its initial gap, so the
 // returned fraction leaves every pair with a gap of at least 0.1 x its gap at x0 within one
 // further barrier-driven Newton step. max_safe_fraction is the minimum over all pairs whose
-// swept boxes (both states, inflated by xi/2) overlap.
+// swept boxes (both states, inflated by xi/2) overlap. A pair whose bounding spheres (of
+// the triangle and of each edge) are so far apart at t = 0 that the first advance already
+// passes the step is cleared without an exact distance (it would end there anyway).
 //
 // A pair whose iteration count reaches max_iterations (a fast tangential slide at a tiny gap
 // needs about |p| / (eta gap) steps) returns the t reached so far, which is safe; the step is
@@ -55,8 +57,9 @@ struct CcdOptions {
 /// SimulationError naming the pair when x0 itself has a pair at distance <= min_separation_m
 /// (then no t > 0 is safe).
 /// `limiting`, if given, receives the pair that sets the result (nodes[0] = -1 when 1).
-/// `lanes`: with a helper thread, the edge-edge pairs (broad and narrow phase) run on it
-/// beside the point-triangle pairs; the result and `limiting` are the same as without.
+/// `lanes`: with a helper thread, the edge-edge broad phase runs on it beside the
+/// point-triangle one, and the pairs' CCD is shared between the two threads; the result and
+/// `limiting` are the same as without.
 double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& x0,
                          const Eigen::Ref<const Eigen::VectorXd>& x1, double min_separation_m,
                          const CcdOptions& options = {}, CcdPair* limiting = nullptr,

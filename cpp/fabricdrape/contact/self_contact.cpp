@@ -47,10 +47,11 @@ void SelfContactBarrier::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) 
                          "must have size 3 * #V = " + std::to_string(3 * mass_.size())}});
 }
 
-bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  if (cache.x_ref_m.size() != x.size() || x.size() % 3 != 0 || !x.allFinite()) return false;
-  if (x.size() == 0) return true;
-  // Span of the displacements per axis (the header's criterion).
+namespace {
+// The displacement span test: along each axis the displacements x - x_ref span at most
+// margin (it implies the order criterion; used for caches without sorted orders).
+bool span_within_margin(const SelfContactCandidateCache& cache,
+                        const Eigen::Ref<const Eigen::VectorXd>& x) {
   double lo[3], hi[3];
   for (int k = 0; k < 3; ++k) lo[k] = hi[k] = x[k] - cache.x_ref_m[k];
   for (Eigen::Index i = 3; i < x.size(); ++i) {
@@ -63,6 +64,35 @@ bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen
     if (!(hi[k] - lo[k] <= cache.margin_m)) return false;
   return true;
 }
+}  // namespace
+
+bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (cache.x_ref_m.size() != x.size() || x.size() % 3 != 0 || !x.allFinite()) return false;
+  if (x.size() == 0) return true;
+  const Eigen::Index n = x.size() / 3;
+  for (int k = 0; k < 3; ++k)
+    if (cache.order[k].size() != static_cast<size_t>(n) ||
+        cache.sorted_ref_m[k].size() != static_cast<size_t>(n))
+      return span_within_margin(cache, x);
+  // The order criterion (SelfContactCandidateCache). Left-out pairs were more than
+  // T = reach + margin apart along their axis; T is lowered by a relative 1e-9 so that the
+  // rounding of the broad phase's box inflation cannot leave such a pair unchecked (checking
+  // more node pairs only makes the test stricter).
+  const double T = (cache.reach_m + cache.margin_m) * (1.0 - 1e-9);
+  for (int k = 0; k < 3; ++k) {
+    const std::vector<int>& o = cache.order[k];
+    const std::vector<double>& u = cache.sorted_ref_m[k];
+    // Sweep j up the x_ref order; `below` is the largest current coordinate among the nodes
+    // i with u_i <= u_j - T (a prefix of the order, since u is sorted).
+    double below = -std::numeric_limits<double>::infinity();
+    size_t i = 0;
+    for (size_t j = 0; j < o.size(); ++j) {
+      for (; i < j && u[i] <= u[j] - T; ++i) below = std::max(below, x[3 * o[i] + k]);
+      if (!(x[3 * o[j] + k] - below > cache.reach_m)) return false;
+    }
+  }
+  return true;
+}
 
 void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
                                            SelfContactCandidateCache& cache,
@@ -71,9 +101,19 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
   if (!(cache.margin_m > 0) || !std::isfinite(cache.margin_m))
     throw InvalidInput("SelfContactCandidateCache",
                        {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
-  if (covers(cache, x)) return;
+  if (cache.reach_m == params_.thickness_m + params_.dhat_m && covers(cache, x)) return;
   candidates(x, cache.candidates, cache.margin_m, lanes);
   cache.x_ref_m = x;
+  cache.reach_m = params_.thickness_m + params_.dhat_m;
+  const int n = num_nodes();
+  for (int k = 0; k < 3; ++k) {
+    std::vector<int>& o = cache.order[k];
+    o.resize(n);
+    for (int i = 0; i < n; ++i) o[i] = i;
+    std::sort(o.begin(), o.end(), [&](int a, int b) { return x[3 * a + k] < x[3 * b + k]; });
+    cache.sorted_ref_m[k].resize(n);
+    for (int i = 0; i < n; ++i) cache.sorted_ref_m[k][i] = x[3 * o[i] + k];
+  }
   ++cache.rebuilds;
 }
 
@@ -307,11 +347,15 @@ void SelfContactBarrier::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x
 
 void SelfContactBarrier::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
                                       const SelfContactCandidates& c,
-                                      Eigen::Ref<Eigen::VectorXd> grad) const {
+                                      Eigen::Ref<Eigen::VectorXd> grad,
+                                      std::vector<SelfContactKinematics>* kinematics) const {
   check_size(x);
+  if (kinematics) kinematics->clear();
+  SelfContactKinematics k;
   for_each_active(x, c, true, false, true,
                   [&](const SelfContactPair& p, double, const Vector12d& g, const Matrix12d&) {
-                    for (int k = 0; k < 4; ++k) grad.segment<3>(3 * p.nodes[k]) += g.segment<3>(3 * k);
+                    for (int i = 0; i < 4; ++i) grad.segment<3>(3 * p.nodes[i]) += g.segment<3>(3 * i);
+                    if (kinematics && pair_kinematics(x, p, k)) kinematics->push_back(k);
                   });
 }
 
@@ -324,13 +368,17 @@ void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
 
 void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
                                      const SelfContactCandidates& c, Triplets& hess,
-                                     bool project_psd) const {
+                                     bool project_psd,
+                                     std::vector<SelfContactKinematics>* kinematics) const {
   check_size(x);
+  if (kinematics) kinematics->clear();
+  SelfContactKinematics k;
   for_each_active(
       x, c, false, true, true,
       [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d& H0) {
         const int nodes[4] = {p.nodes[0], p.nodes[1], p.nodes[2], p.nodes[3]};
         append_node_blocks<4>(project_psd ? fabricdrape::project_psd<12>(H0) : H0, nodes, hess);
+        if (kinematics && pair_kinematics(x, p, k)) kinematics->push_back(k);
       });
 }
 
@@ -346,37 +394,42 @@ void SelfContactBarrier::active_pairs(const Eigen::Ref<const Eigen::VectorXd>& x
 }
 
 
+bool SelfContactBarrier::pair_kinematics(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                         const SelfContactPair& p,
+                                         SelfContactKinematics& k) const {
+  const double th = params_.thickness_m, dhat = params_.dhat_m;
+  k.nodes = p.nodes;
+  const auto X = [&](int i) -> Eigen::Vector3d { return x.segment<3>(3 * p.nodes[i]); };
+  if (!p.edge_edge) {
+    const PointTriangleClosest cl = closest_point_on_triangle(X(0), X(1), X(2), X(3));
+    k.alpha = {1.0, -cl.barycentric[0], -cl.barycentric[1], -cl.barycentric[2]};
+  } else {
+    const auto [s, t] = segment_closest_parameters(X(0), X(1), X(2), X(3));
+    k.alpha = {1.0 - s, s, -(1.0 - t), -t};
+  }
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 4; ++i) r += k.alpha[i] * X(i);
+  const double d = r.norm();
+  if (!(d > 0.0)) return false;  // not for an active pair (gap > 0, thickness >= 0)
+  k.normal = r / d;
+  // The gap from the closest points found here (equal to the pair's distance up to
+  // round-off; the segment formula and the typed distance agree).
+  k.gap_m = std::clamp(d - th, std::numeric_limits<double>::min(), dhat);
+  k.weight_kg = p.weight_kg * p.mollifier;
+  k.normal_force_N = kappa_ * k.weight_kg * std::abs(ipc_barrier_d1(p.gap_m, dhat));
+  return true;
+}
+
 void SelfContactBarrier::kinematics(const Eigen::Ref<const Eigen::VectorXd>& x,
                                     const SelfContactCandidates& c,
                                     std::vector<SelfContactKinematics>& out) const {
   check_size(x);
   out.clear();
-  const double th = params_.thickness_m, dhat = params_.dhat_m;
-  for_each_active(
-      x, c, false, false, true,
-      [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d&) {
-        SelfContactKinematics k;
-        k.nodes = p.nodes;
-        const auto X = [&](int i) -> Eigen::Vector3d { return x.segment<3>(3 * p.nodes[i]); };
-        if (!p.edge_edge) {
-          const PointTriangleClosest cl = closest_point_on_triangle(X(0), X(1), X(2), X(3));
-          k.alpha = {1.0, -cl.barycentric[0], -cl.barycentric[1], -cl.barycentric[2]};
-        } else {
-          const auto [s, t] = segment_closest_parameters(X(0), X(1), X(2), X(3));
-          k.alpha = {1.0 - s, s, -(1.0 - t), -t};
-        }
-        Eigen::Vector3d r = Eigen::Vector3d::Zero();
-        for (int i = 0; i < 4; ++i) r += k.alpha[i] * X(i);
-        const double d = r.norm();
-        if (!(d > 0.0)) return;  // not for an active pair (gap > 0, thickness >= 0)
-        k.normal = r / d;
-        // The gap from the closest points found here (equal to the pair's distance up to
-        // round-off; the segment formula and the typed distance agree).
-        k.gap_m = std::clamp(d - th, std::numeric_limits<double>::min(), dhat);
-        k.weight_kg = p.weight_kg * p.mollifier;
-        k.normal_force_N = kappa_ * k.weight_kg * std::abs(ipc_barrier_d1(p.gap_m, dhat));
-        out.push_back(k);
-      });
+  for_each_active(x, c, false, false, true,
+                  [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d&) {
+                    SelfContactKinematics k;
+                    if (pair_kinematics(x, p, k)) out.push_back(k);
+                  });
 }
 
 bool SelfContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x) const {

@@ -94,27 +94,42 @@ struct SelfContactCandidates {
 };
 
 /// Broad-phase candidates kept between evaluations (a Verlet neighbour list: Verlet 1967,
-/// Phys. Rev. 159, 98): found with the boxes inflated by an extra margin/2, they stay a
-/// superset of the pairs within reach while, along every axis, the nodes' displacements from
-/// x_ref differ by at most margin (max_i d_ik - min_i d_ik <= margin, d = x - x_ref). Why:
-/// a pair left out had, along some axis, a gap between its inflated boxes, i.e. a gap of
-/// more than reach + margin between its primitives; two nodes' coordinates along that axis
-/// have since moved relative to each other by at most the range of the displacements, so
-/// the gap still exceeds reach. A common translation changes no pair (a cloth falling as a
-/// whole keeps its list), which the classical test "every node within margin/2 of x_ref"
-/// would not allow. Mutable state of one caller (e.g. one Simbody State), never shared
-/// between threads; SelfContactBarrier::update_candidates() refreshes it.
+/// Phys. Rev. 159, 98), found at x_ref with the boxes inflated by an extra margin/2, so that
+/// a pair left out was, along some axis k, more than T = reach + margin apart box to box
+/// (reach = thickness + dhat: the farthest a pair acts). Its nodes' coordinates along k were
+/// then ordered: every node i of one primitive and j of the other had x_ref_jk - x_ref_ik
+/// > T. The list stays a superset of the pairs within reach at x while that order holds with
+/// a gap:
+///
+///   for every axis k and nodes i, j with x_ref_jk - x_ref_ik >= T:  x_jk - x_ik > reach,
+///
+/// since the left-out pair's boxes are then still more than reach apart along k. Nodes
+/// closer than T along an axis (for instance a flat sheet's nodes along its normal, or one
+/// column's nodes across it) constrain nothing on it, and a pair moving apart never does: a
+/// skirt swinging down past the part resting on a body keeps the list until some pair has
+/// closed in by about a margin. The older test, every node's displacement x - x_ref within
+/// one span of margin per axis (max_i d_ik - min_i d_ik <= margin), implies this one, and a
+/// common translation keeps both. Checked in O(#V) per axis from the nodes sorted by x_ref
+/// (covers()). Mutable state of one caller (e.g. one Simbody State), never shared between
+/// threads; SelfContactBarrier::update_candidates() refreshes it.
 struct SelfContactCandidateCache {
   double margin_m = 5e-3;       ///< extra inflation, m (> 0): larger = rarer rebuilds, more pairs
   Eigen::VectorXd x_ref_m;      ///< positions the candidates were found at (3 #V, m)
   SelfContactCandidates candidates;
   long rebuilds = 0;            ///< broad phases run so far
+  /// Set by update_candidates(): reach = thickness + dhat of the barrier, m, and per axis the
+  /// node indices sorted by x_ref along it with their sorted coordinates (m). Without them
+  /// (a cache filled by hand) covers() falls back to the span test.
+  double reach_m = 0.0;
+  std::array<std::vector<int>, 3> order;
+  std::array<std::vector<double>, 3> sorted_ref_m;
 };
 
 /// True when the cache's candidates are valid at x (3 #V, m): x is finite, of the size the
-/// candidates were found at, and along each axis the displacements x - x_ref span at most
-/// margin (SelfContactCandidateCache). They are then valid on the whole segment between two
-/// such states too (the region is convex: the span is a convex function of x), so
+/// candidates were found at, and the order criterion of SelfContactCandidateCache holds (or,
+/// for a cache without its sorted orders, the displacement span along each axis is at most
+/// margin). The region where it holds is convex (an intersection of half-spaces in x), so
+/// the candidates are then valid on the whole segment between two such states too and
 /// continuous collision detection can trace them instead of running a broad phase.
 bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x);
 
@@ -171,18 +186,22 @@ class SelfContactBarrier : public EnergyTerm {
                    bool project_psd) const override;
 
   double value(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c) const;
+  /// With `kinematics`, also what kinematics() gives (cleared first), from the same pass
+  /// over the candidates (as for add_hessian below).
   void add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
-                    Eigen::Ref<Eigen::VectorXd> grad) const;
+                    Eigen::Ref<Eigen::VectorXd> grad,
+                    std::vector<SelfContactKinematics>* kinematics = nullptr) const;
   void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
-                   Triplets& hess, bool project_psd) const;
+                   Triplets& hess, bool project_psd,
+                   std::vector<SelfContactKinematics>* kinematics = nullptr) const;
 
   /// Broad phase at x (3 #V, m; must be finite, else InvalidInput naming the first bad entry),
   /// boxes inflated by an extra `extra_margin_m` / 2. `lanes`: with a helper thread, the
   /// edge-edge broad phase runs on it beside the point-triangle one (same result).
   void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, SelfContactCandidates& out,
                   double extra_margin_m = 0.0, TaskPair* lanes = nullptr) const;
-  /// Makes cache.candidates valid at x (3 #V, m, finite): reuses them while every node is
-  /// within margin/2 (per coordinate) of cache.x_ref_m, else runs the broad phase at x.
+  /// Makes cache.candidates valid at x (3 #V, m, finite): reuses them while covers(cache, x),
+  /// else runs the broad phase at x and records x_ref, reach and the sorted orders.
   void update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
                          SelfContactCandidateCache& cache, TaskPair* lanes = nullptr) const;
   /// admissible() with candidates valid at x.
@@ -213,6 +232,9 @@ class SelfContactBarrier : public EnergyTerm {
   // Calls f(pair, energy, grad12, hess12) for every active pair of `c` (grad/hess filled
   // when requested). At an inadmissible pair: throws SimulationError if `throw_on_bad`,
   // else returns false at once.
+  // The kinematics of one active pair into k; false (k unusable) at a zero distance.
+  bool pair_kinematics(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactPair& p,
+                       SelfContactKinematics& k) const;
   template <class Fn>
   bool for_each_active(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
                        bool want_grad, bool want_hess, bool throw_on_bad, Fn&& f) const;

@@ -280,13 +280,12 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
       self_contact_->candidates(x, own);
       sc = &own;
     }
-    if (self_contact_) self_contact_->add_gradient(x, *sc, grad);
+    // The pairs' kinematics for their damping and friction come from the gradient's pass.
+    std::vector<SelfContactKinematics> pairs;
+    const bool damped = self_contact_ && self_damping_->active();
+    if (self_contact_) self_contact_->add_gradient(x, *sc, grad, damped ? &pairs : nullptr);
     F = -grad;
-    if (self_contact_ && self_damping_->active()) {  // the pairs' damping and friction
-      std::vector<SelfContactKinematics> pairs;
-      self_contact_->kinematics(x, *sc, pairs);
-      self_damping_->add_force(v, pairs, F);
-    }
+    if (damped) self_damping_->add_force(v, pairs, F);
     // damping: -alpha M v and the membrane strain-rate term
     F.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
     if (options_.damping.membrane_beta_s > 0)
@@ -573,13 +572,11 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
       sc = &own;
     }
     Triplets Hs;
-    self_contact_->add_hessian(x, *sc, Hs, psd);
+    std::vector<SelfContactKinematics> pairs;  // from the Hessian's pass, for the dissipation
+    const bool damped = self_damping_->active();
+    self_contact_->add_hessian(x, *sc, Hs, psd, damped ? &pairs : nullptr);
     for (const auto& t : Hs) K.emplace_back(t.row(), t.col(), -t.value());
-    if (self_damping_->active()) {
-      std::vector<SelfContactKinematics> pairs;
-      self_contact_->kinematics(x, *sc, pairs);
-      self_damping_->add_jacobian_v(v, pairs, C);
-    }
+    if (damped) self_damping_->add_jacobian_v(v, pairs, C);
   }
 }
 

@@ -354,25 +354,53 @@ TEST(SelfContact, TimingsFiftyByFifty) {
   }
 }
 
+namespace {
+// x with node 0 moved along x to half the reach short of the nearest node that the cache's
+// order criterion holds apart from it (x_ref farther than reach + margin ahead along x): a
+// move that closes an unlisted pair's gap, so covers() must be false.
+Eigen::VectorXd closing_move(const SelfContactCandidateCache& cache, Eigen::VectorXd x) {
+  const double T = cache.reach_m + cache.margin_m;
+  int ahead = -1;
+  for (int j = 1; 3 * j < x.size(); ++j) {
+    const double du = cache.x_ref_m[3 * j] - cache.x_ref_m[0];
+    if (du >= T && (ahead < 0 || du < cache.x_ref_m[3 * ahead] - cache.x_ref_m[0])) ahead = j;
+  }
+  EXPECT_GE(ahead, 0);
+  x[0] = x[3 * ahead] - 0.5 * cache.reach_m;
+  return x;
+}
+}  // namespace
+
 TEST(SelfContact, CachedCandidatesGiveTheSameBarrierUntilRebuilt) {
-  // The Verlet list: after random moves of up to margin/2 per coordinate plus a common
-  // translation of up to 10 margins (which moves no pair), the cached candidates give the
-  // same value and gradient as a fresh broad phase (to round-off) with no rebuild; moving
-  // one coordinate by more than the margin relative to the rest triggers exactly one.
+  // The Verlet list: after random moves of up to margin/2 (or a tenth of it) per coordinate plus a common
+  // translation of up to 10 margins (which moves no pair), and then after stretching the
+  // sheet by 20 % along x on top of them (every x gap grows: the displacements span 20
+  // margins, far beyond the older span test, yet no pair closes), the cached candidates
+  // give the same value and gradient as a fresh broad phase (to round-off) with no rebuild;
+  // moving one node along x to within reach of a node more than reach + margin ahead of it
+  // triggers exactly one.
   Crumpled c = crumpled(3, 0.3, 1.5e-3, 3e-4);
   const SelfContactBarrier B(c.mesh, c.mass);
   SelfContactCandidateCache cache;
   cache.margin_m = 2e-3;
   B.update_candidates(c.x, cache);
   EXPECT_EQ(cache.rebuilds, 1);
+  EXPECT_DOUBLE_EQ(cache.reach_m, B.thickness_m() + B.dhat_m());
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> U(-1, 1);
-  for (int k = 0; k < 20; ++k) {
+  const double x_mid = 0.5 * (c.x(Eigen::seq(0, Eigen::last, 3)).maxCoeff() +
+                              c.x(Eigen::seq(0, Eigen::last, 3)).minCoeff());
+  int compared = 0, stretched = 0;
+  for (int k = 0; k < 40; ++k) {
     Eigen::VectorXd x = c.x;
     const Eigen::Vector3d shift = (k % 2 ? 10.0 * cache.margin_m : 0.0) *
                                   Eigen::Vector3d(U(rng), U(rng), U(rng));
+    const double noise = k % 4 < 2 ? 0.99 : 0.1;  // large noise makes most states inadmissible
     for (Eigen::Index i = 0; i < x.size(); ++i)
-      x[i] += 0.99 * 0.5 * cache.margin_m * U(rng) + shift[i % 3];
+      x[i] += noise * 0.5 * cache.margin_m * U(rng) + shift[i % 3];
+    const bool stretch = k >= 20;
+    if (stretch)
+      for (Eigen::Index i = 0; i < x.size(); i += 3) x[i] = x_mid + 1.2 * (x[i] - x_mid);
     if (!B.admissible(x)) continue;
     ASSERT_TRUE(covers(cache, x));
     B.update_candidates(x, cache);
@@ -381,15 +409,28 @@ TEST(SelfContact, CachedCandidatesGiveTheSameBarrierUntilRebuilt) {
     Eigen::VectorXd g1 = Eigen::VectorXd::Zero(x.size()), g2 = g1;
     B.add_gradient(x, cache.candidates, g1);
     B.add_gradient(x, fresh, g2);
+    EXPECT_GT(B.value(x, fresh), 0.0);  // pairs are active: the comparison is not empty
     EXPECT_NEAR(B.value(x, cache.candidates), B.value(x, fresh), 1e-12 * std::abs(B.value(x, fresh)));
     EXPECT_LE((g1 - g2).norm(), 1e-12 * g2.norm() + 1e-300);
+    ++compared;
+    if (stretch) ++stretched;
   }
+  EXPECT_GE(stretched, 5);
+  EXPECT_GE(compared, 10);
   EXPECT_EQ(cache.rebuilds, 1);
-  Eigen::VectorXd far = c.x;
-  far[0] += 1.001 * cache.margin_m;  // x of node 0 moved a margin against every other node's
+  const Eigen::VectorXd far = closing_move(cache, c.x);
   EXPECT_FALSE(covers(cache, far));
   B.update_candidates(far, cache);
   EXPECT_EQ(cache.rebuilds, 2);
+  // A cache filled by hand (no sorted orders) falls back to the span test.
+  SelfContactCandidateCache by_hand;
+  by_hand.margin_m = 2e-3;
+  by_hand.x_ref_m = c.x;
+  Eigen::VectorXd moved = c.x;
+  moved[0] += 0.99 * by_hand.margin_m;
+  EXPECT_TRUE(covers(by_hand, moved));
+  moved[0] += 0.02 * by_hand.margin_m;
+  EXPECT_FALSE(covers(by_hand, moved));
   cache.margin_m = -1;
   EXPECT_THROW(B.update_candidates(far, cache), InvalidInput);
 }
@@ -425,9 +466,7 @@ TEST(SelfContact, CcdOverCachedCandidatesEqualsTheBroadPhaseCcd) {
   }
   EXPECT_GE(compared, 20);
   EXPECT_GE(limited, 3);  // the comparison covers steps the CCD does shorten
-  Eigen::VectorXd out = c.x;
-  out[0] += 1.001 * cache.margin_m;  // one node a margin against all the others
-  EXPECT_FALSE(covers(cache, out));
+  EXPECT_FALSE(covers(cache, closing_move(cache, c.x)));
   EXPECT_THROW(max_safe_fraction(c.mesh, c.x, c.x, B.thickness_m(), {{c.mesh.num_nodes(), 0}}, {}),
                InvalidInput);
 }
@@ -452,4 +491,37 @@ TEST(SelfContact, BroadPhaseWithAHelperThreadGivesTheSameCandidates) {
   EXPECT_EQ(c1.candidates.point_triangle, c2.candidates.point_triangle);
   EXPECT_EQ(c1.candidates.edge_edge, c2.candidates.edge_edge);
   EXPECT_EQ(c2.rebuilds, 1);
+}
+
+TEST(SelfContact, KinematicsFromTheGradientAndHessianPassesEqualKinematics) {
+  // The force and Jacobian evaluations take the pairs' kinematics from the gradient's and
+  // the Hessian's pass over the candidates: the same pairs, in the same order, with the same
+  // values as kinematics(), and the same gradient and Hessian as without.
+  const FineCrumpledSheet c = fine_crumpled_sheet();
+  const SelfContactBarrier B(c.mesh, c.mesh.lumped_masses_kg({test::kCrumpledRho}), c.params);
+  SelfContactCandidates cand;
+  B.candidates(c.x, cand);
+  std::vector<SelfContactKinematics> ref, from_grad, from_hess;
+  B.kinematics(c.x, cand, ref);
+  ASSERT_GT(ref.size(), 20u);
+  Eigen::VectorXd g1 = Eigen::VectorXd::Zero(c.x.size()), g2 = g1;
+  B.add_gradient(c.x, cand, g1);
+  B.add_gradient(c.x, cand, g2, &from_grad);
+  EXPECT_EQ(g1, g2);
+  Triplets h1, h2;
+  B.add_hessian(c.x, cand, h1, true);
+  B.add_hessian(c.x, cand, h2, true, &from_hess);
+  ASSERT_EQ(h1.size(), h2.size());
+  for (size_t i = 0; i < h1.size(); ++i) EXPECT_EQ(h1[i].value(), h2[i].value());
+  for (const auto* got : {&from_grad, &from_hess}) {
+    ASSERT_EQ(got->size(), ref.size());
+    for (size_t i = 0; i < ref.size(); ++i) {
+      EXPECT_EQ((*got)[i].nodes, ref[i].nodes);
+      EXPECT_EQ((*got)[i].alpha, ref[i].alpha);
+      EXPECT_EQ((*got)[i].normal, ref[i].normal);
+      EXPECT_EQ((*got)[i].gap_m, ref[i].gap_m);
+      EXPECT_EQ((*got)[i].weight_kg, ref[i].weight_kg);
+      EXPECT_EQ((*got)[i].normal_force_N, ref[i].normal_force_N);
+    }
+  }
 }
