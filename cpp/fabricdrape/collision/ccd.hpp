@@ -15,9 +15,9 @@
 // 90 % of the provable safe distance and the pair stops at 10 % of its initial gap, so the
 // returned fraction leaves every pair with a gap of at least 0.1 x its gap at x0 within one
 // further barrier-driven Newton step. max_safe_fraction is the minimum over all pairs whose
-// swept boxes (both states, inflated by xi/2) overlap. A pair whose bounding spheres (of
-// the triangle and of each edge) are so far apart at t = 0 that the first advance already
-// passes the step is cleared without an exact distance (it would end there anyway).
+// swept boxes (both states, inflated by xi/2) overlap. A pair whose boxes or bounding
+// spheres are so far apart at t = 0 that the first advance already passes the step is
+// cleared without an exact distance (it would end there anyway).
 //
 // A pair whose iteration count reaches max_iterations (a fast tangential slide at a tiny gap
 // needs about |p| / (eta gap) steps) returns the t reached so far, which is safe; the step is
