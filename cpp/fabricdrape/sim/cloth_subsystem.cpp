@@ -48,8 +48,8 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     forces_ = allocateCacheEntry(s, SimTK::Stage::Dynamics,
                                  new SimTK::Value<Eigen::VectorXd>(Eigen::VectorXd::Zero(n())));
     // The self-contact Verlet list lives with each State (mutable per-State storage that no
-    // stage change invalidates): the broad phase then runs only when some node has moved
-    // more than margin/2 since the last one, not on every evaluation.
+    // stage change invalidates): the broad phase then runs only when the list stops being
+    // valid (covers(), self_contact.hpp), not on every evaluation.
     self_cache_ = allocateLazyCacheEntry(s, SimTK::Stage::Topology,
                                          new SimTK::Value<SelfContactCandidateCache>());
     return 0;
