@@ -203,3 +203,64 @@ TEST(Ccd, HelperThreadGivesTheSameFractionAndLimitingPair) {
   EXPECT_GT(limited_by[0], 2);  // point-triangle pairs limit some steps
   EXPECT_GT(limited_by[1], 2);  // and edge-edge pairs others
 }
+
+TEST(Ccd, SheetFractionIsTheMinimumOfThePairFractions) {
+  // The sheet-level CCD over given pairs clears far pairs by their boxes and bounding
+  // spheres without an exact distance, and traces the others with the running minimum as
+  // its horizon. Neither may change the result: over random steps of the two sheets above,
+  // with small and large motions (so that both far and near pairs occur), the CCD over all
+  // pairs (no broad phase) equals bit for bit the minimum of every non-adjacent pair's own
+  // fraction (point_triangle_safe_fraction and edge_edge_safe_fraction, which trace each
+  // pair over the whole step). (The overload with a broad phase may give more: it skips
+  // pairs whose swept boxes stay apart, which cannot come within xi but may still close to
+  // a tenth of their gap.)
+  const ClothMesh a = make_rectangle(0.03, 0.03, 4, 4), b = make_rectangle(0.02, 0.02, 3, 3);
+  const ClothMesh m = test::two_sheets(a, b);
+  const auto& F = m.triangles();
+  const auto& E = m.edges();
+  std::vector<std::array<int, 2>> all_pt, all_ee;
+  for (int v = 0; v < m.num_nodes(); ++v)
+    for (int f = 0; f < m.num_triangles(); ++f) all_pt.push_back({v, f});
+  for (int e = 0; e < m.num_edges(); ++e)
+    for (int g = e + 1; g < m.num_edges(); ++g) all_ee.push_back({e, g});
+  std::mt19937 rng(5150);
+  std::uniform_real_distribution<double> U(-1, 1), H(0.002, 0.006);
+  const double xi = 1e-3;
+  int compared = 0, cut = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    Eigen::VectorXd x0(3 * m.num_nodes());
+    for (int i = 0; i < a.num_nodes(); ++i)
+      x0.segment<3>(3 * i) = Vector3d(a.pattern_uv_m()(i, 0), 0.0005 * U(rng), a.pattern_uv_m()(i, 1));
+    const double y = H(rng);
+    for (int i = 0; i < b.num_nodes(); ++i)
+      x0.segment<3>(3 * (a.num_nodes() + i)) =
+          Vector3d(0.005 + b.pattern_uv_m()(i, 0), y + 0.0003 * U(rng), 0.005 + b.pattern_uv_m()(i, 1));
+    if (!(min_distance(m, x0) > xi)) continue;
+    const double reach = trial % 2 ? 0.015 : 0.002;  // large and small steps
+    Eigen::VectorXd x1 = x0;
+    for (int i = 0; i < m.num_nodes(); ++i) x1.segment<3>(3 * i) += reach * Vector3d(U(rng), U(rng), U(rng));
+    double t_pairs = 1.0;
+    const auto pair_fraction = [&](const int (&n)[4], bool ee) {
+      Eigen::Matrix<double, 12, 1> p0, dp;
+      for (int k = 0; k < 4; ++k) {
+        p0.segment<3>(3 * k) = x0.segment<3>(3 * n[k]);
+        dp.segment<3>(3 * k) = x1.segment<3>(3 * n[k]) - x0.segment<3>(3 * n[k]);
+      }
+      t_pairs = std::min(t_pairs, ee ? edge_edge_safe_fraction(p0, dp, xi)
+                                     : point_triangle_safe_fraction(p0, dp, xi));
+    };
+    for (int v = 0; v < m.num_nodes(); ++v)
+      for (int f = 0; f < m.num_triangles(); ++f)
+        if (F(f, 0) != v && F(f, 1) != v && F(f, 2) != v) pair_fraction({v, F(f, 0), F(f, 1), F(f, 2)}, false);
+    for (int e = 0; e < m.num_edges(); ++e)
+      for (int g = e + 1; g < m.num_edges(); ++g)
+        if (E(e, 0) != E(g, 0) && E(e, 0) != E(g, 1) && E(e, 1) != E(g, 0) && E(e, 1) != E(g, 1))
+          pair_fraction({E(e, 0), E(e, 1), E(g, 0), E(g, 1)}, true);
+    EXPECT_EQ(max_safe_fraction(m, x0, x1, xi, all_pt, all_ee), t_pairs) << trial;
+    ++compared;
+    if (t_pairs < 1.0) ++cut;
+  }
+  EXPECT_GE(compared, 30);
+  EXPECT_GE(cut, 5);   // steps the CCD shortens
+  EXPECT_LT(cut, compared);  // and steps it does not
+}
