@@ -35,6 +35,30 @@ double min_distance(const ClothMesh& m, const Eigen::VectorXd& x) {
   return std::sqrt(best);
 }
 
+// Every (node, triangle) and (edge a, edge b), a < b, pair of m: CCD candidates without a
+// broad phase (pairs sharing a node included; the CCD skips them).
+void all_pairs(const ClothMesh& m, std::vector<std::array<int, 2>>& pt,
+               std::vector<std::array<int, 2>>& ee) {
+  for (int v = 0; v < m.num_nodes(); ++v)
+    for (int f = 0; f < m.num_triangles(); ++f) pt.push_back({v, f});
+  for (int e = 0; e < m.num_edges(); ++e)
+    for (int g = e + 1; g < m.num_edges(); ++g) ee.push_back({e, g});
+}
+
+// A start of test::two_sheets(a, b): sheet a flat at y = 0 (0.5 mm noise), sheet b parallel
+// above it at a random height of 2-6 mm (0.3 mm noise), offset by 5 mm in x and z.
+Eigen::VectorXd parallel_sheets_start(const ClothMesh& a, const ClothMesh& b, std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(-1, 1), H(0.002, 0.006);
+  Eigen::VectorXd x0(3 * (a.num_nodes() + b.num_nodes()));
+  for (int i = 0; i < a.num_nodes(); ++i)
+    x0.segment<3>(3 * i) = Vector3d(a.pattern_uv_m()(i, 0), 0.0005 * U(rng), a.pattern_uv_m()(i, 1));
+  const double y = H(rng);
+  for (int i = 0; i < b.num_nodes(); ++i)
+    x0.segment<3>(3 * (a.num_nodes() + i)) =
+        Vector3d(0.005 + b.pattern_uv_m()(i, 0), y + 0.0003 * U(rng), 0.005 + b.pattern_uv_m()(i, 1));
+  return x0;
+}
+
 }  // namespace
 
 TEST(Ccd, TrianglesPassingThroughEachOther) {
@@ -168,22 +192,13 @@ TEST(Ccd, HelperThreadGivesTheSameFractionAndLimitingPair) {
   const ClothMesh m = test::two_sheets(a, b);
   TaskPair lanes(2);
   std::mt19937 rng(77);
-  std::uniform_real_distribution<double> U(-1, 1), H(0.002, 0.006);
+  std::uniform_real_distribution<double> U(-1, 1);
   const double xi = 1e-3;
   int limited_by[2] = {0, 0};
   std::vector<std::array<int, 2>> all_pt, all_ee;  // every pair: candidates without a broad phase
-  for (int v = 0; v < m.num_nodes(); ++v)
-    for (int f = 0; f < m.num_triangles(); ++f) all_pt.push_back({v, f});
-  for (int e = 0; e < m.num_edges(); ++e)
-    for (int g = e + 1; g < m.num_edges(); ++g) all_ee.push_back({e, g});
+  all_pairs(m, all_pt, all_ee);
   for (int trial = 0; trial < 60; ++trial) {
-    Eigen::VectorXd x0(3 * m.num_nodes());
-    for (int i = 0; i < a.num_nodes(); ++i)
-      x0.segment<3>(3 * i) = Vector3d(a.pattern_uv_m()(i, 0), 0.0005 * U(rng), a.pattern_uv_m()(i, 1));
-    const double y = H(rng);
-    for (int i = 0; i < b.num_nodes(); ++i)
-      x0.segment<3>(3 * (a.num_nodes() + i)) =
-          Vector3d(0.005 + b.pattern_uv_m()(i, 0), y + 0.0003 * U(rng), 0.005 + b.pattern_uv_m()(i, 1));
+    const Eigen::VectorXd x0 = parallel_sheets_start(a, b, rng);
     if (!(min_distance(m, x0) > xi)) continue;
     Eigen::VectorXd x1 = x0;
     for (int i = 0; i < m.num_nodes(); ++i) x1.segment<3>(3 * i) += 0.015 * Vector3d(U(rng), U(rng), U(rng));
@@ -219,22 +234,13 @@ TEST(Ccd, SheetFractionIsTheMinimumOfThePairFractions) {
   const auto& F = m.triangles();
   const auto& E = m.edges();
   std::vector<std::array<int, 2>> all_pt, all_ee;
-  for (int v = 0; v < m.num_nodes(); ++v)
-    for (int f = 0; f < m.num_triangles(); ++f) all_pt.push_back({v, f});
-  for (int e = 0; e < m.num_edges(); ++e)
-    for (int g = e + 1; g < m.num_edges(); ++g) all_ee.push_back({e, g});
+  all_pairs(m, all_pt, all_ee);
   std::mt19937 rng(5150);
-  std::uniform_real_distribution<double> U(-1, 1), H(0.002, 0.006);
+  std::uniform_real_distribution<double> U(-1, 1);
   const double xi = 1e-3;
   int compared = 0, cut = 0;
   for (int trial = 0; trial < 60; ++trial) {
-    Eigen::VectorXd x0(3 * m.num_nodes());
-    for (int i = 0; i < a.num_nodes(); ++i)
-      x0.segment<3>(3 * i) = Vector3d(a.pattern_uv_m()(i, 0), 0.0005 * U(rng), a.pattern_uv_m()(i, 1));
-    const double y = H(rng);
-    for (int i = 0; i < b.num_nodes(); ++i)
-      x0.segment<3>(3 * (a.num_nodes() + i)) =
-          Vector3d(0.005 + b.pattern_uv_m()(i, 0), y + 0.0003 * U(rng), 0.005 + b.pattern_uv_m()(i, 1));
+    const Eigen::VectorXd x0 = parallel_sheets_start(a, b, rng);
     if (!(min_distance(m, x0) > xi)) continue;
     const double reach = trial % 2 ? 0.015 : 0.002;  // large and small steps
     Eigen::VectorXd x1 = x0;
