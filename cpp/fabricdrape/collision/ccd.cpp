@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fabricdrape/collision/box_broad_phase.hpp"
+#include "fabricdrape/collision/distance_bound.hpp"
 #include "fabricdrape/collision/primitive_distance.hpp"
 #include "fabricdrape/common/error.hpp"
 
@@ -39,31 +40,6 @@ double pair_distance2(const Vector12d& y, bool edge_edge) {
                                          y.segment<3>(9))
                    : point_triangle_distance2(y.segment<3>(0), y.segment<3>(3),
                                               y.segment<3>(6), y.segment<3>(9));
-}
-
-// A lower bound on the pair's distance: the larger of the gap between the two primitives'
-// axis-aligned boxes (along the axis where it is largest) and the gap between their
-// bounding spheres, for a point and a triangle |p - c| - R (c the centroid, R its farthest
-// corner), for two edges |m_a - m_b| minus their half lengths (m the midpoints). About a
-// tenth of an exact distance's cost. (NaN for non-finite input: no pair is then cleared.)
-double distance_lower_bound(const Vector12d& y, bool edge_edge) {
-  const Vector3d a = y.segment<3>(0), b = y.segment<3>(3), c = y.segment<3>(6),
-                 d = y.segment<3>(9);
-  // The first primitive is a (point) or a-b (edge), the second b-c-d (triangle) or c-d.
-  const Vector3d lo1 = edge_edge ? Vector3d(a.cwiseMin(b)) : a;
-  const Vector3d hi1 = edge_edge ? Vector3d(a.cwiseMax(b)) : a;
-  const Vector3d lo2 = edge_edge ? Vector3d(c.cwiseMin(d)) : Vector3d(b.cwiseMin(c).cwiseMin(d));
-  const Vector3d hi2 = edge_edge ? Vector3d(c.cwiseMax(d)) : Vector3d(b.cwiseMax(c).cwiseMax(d));
-  const double box_gap = (lo2 - hi1).cwiseMax(lo1 - hi2).maxCoeff();
-  double sphere_gap;
-  if (edge_edge) {
-    sphere_gap = (0.5 * (a + b - c - d)).norm() - 0.5 * ((b - a).norm() + (d - c).norm());
-  } else {
-    const Vector3d m = (b + c + d) / 3.0;
-    sphere_gap = (a - m).norm() - std::sqrt(std::max(
-                                      {(b - m).squaredNorm(), (c - m).squaredNorm(), (d - m).squaredNorm()}));
-  }
-  return std::max(box_gap, sphere_gap);
 }
 
 // Additive CCD of one pair (header comment; Li et al. 2021, Algorithm 1). `x` holds the
@@ -140,11 +116,14 @@ void trace_kind(const ClothMesh& mesh, const Eigen::Ref<const Eigen::VectorXd>& 
       dx.segment<3>(3 * k) = P1(nodes[k]) - P0(nodes[k]);
     }
     const RelativeMotion m = relative_motion(dx, ee);
-    // A pair so far apart (boxes or bounding spheres) that even its first advance,
+    // A pair so far apart (distance_bound.hpp) that even its first advance,
     // eta (d0 - xi) / lp >= eta (lb - xi) / lp, passes t is safe without an exact
     // distance (additive_ccd would return at its first advance); the factor keeps the
     // bound's rounding on the safe side. Then d0 > lb > xi, so the start check holds too.
-    const double lb = distance_lower_bound(x, ee);
+    const double enough = xi + m.lp * t / (eta * (1.0 - 1e-12));
+    const Vector3d q[4] = {x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9)};
+    const double lb = ee ? edge_edge_distance_bound(q[0], q[1], q[2], q[3], enough)
+                         : point_triangle_distance_bound(q[0], q[1], q[2], q[3], enough);
     if (lb > xi && m.lp * t < eta * (lb - xi) * (1.0 - 1e-12)) return;
     const double d0 = std::sqrt(pair_distance2(x, ee));
     if (!(d0 > xi))

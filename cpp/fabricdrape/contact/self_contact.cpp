@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "fabricdrape/collision/box_broad_phase.hpp"
+#include "fabricdrape/collision/distance_bound.hpp"
 #include "fabricdrape/collision/point_triangle.hpp"
 #include "fabricdrape/collision/primitive_distance.hpp"
 #include "fabricdrape/common/error.hpp"
@@ -177,53 +178,6 @@ void SelfContactBarrier::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
       });
 }
 
-namespace {
-// True when two primitives with bounding spheres whose centres are sqrt(center_d2) apart and
-// whose radii sum to radii_m are at least `reach` apart: their distance is then at least
-// that, and the exact distance (type classification and all) need not be computed. The
-// Verlet candidates are pairs of overlapping axis-aligned boxes, which on a flat or gently
-// curved sheet can include triangles of a node's 2-ring (a diagonal triangle's box covers a
-// whole grid cell) about one edge away, far beyond reach (not counted). A NaN or infinite
-// coordinate makes center_d2 non-finite, and such pairs go on to the exact test, which
-// reports them.
-bool spheres_apart(double center_d2, double radii_m, double reach) {
-  const double r = radii_m + reach;
-  return std::isfinite(center_d2) && center_d2 >= r * r;
-}
-
-// True when the axis-aligned boxes of two primitives (`a`: na points, `b`: nb points) are
-// more than `reach` apart along some axis: the primitives are then farther apart than
-// reach. Cheaper than the spheres, and it also rejects a sheet's in-plane neighbours. A
-// pair with a NaN or infinite coordinate is never rejected here: it goes on to the exact
-// test, which reports it.
-template <int NA, int NB>
-bool boxes_apart(const Eigen::Vector3d (&a)[NA], const Eigen::Vector3d (&b)[NB], double reach) {
-  for (int k = 0; k < 3; ++k) {
-    double alo = a[0][k], ahi = a[0][k], blo = b[0][k], bhi = b[0][k];
-    for (int i = 1; i < NA; ++i) {
-      alo = std::min(alo, a[i][k]);
-      ahi = std::max(ahi, a[i][k]);
-    }
-    for (int i = 1; i < NB; ++i) {
-      blo = std::min(blo, b[i][k]);
-      bhi = std::max(bhi, b[i][k]);
-    }
-    const double gap = std::max(blo - ahi, alo - bhi);
-    if (gap > reach && std::isfinite(gap)) return true;
-  }
-  return false;
-}
-
-// True when point P is more than `reach` from the plane of triangle ABC (so from the
-// triangle): ((P - A) . n)^2 > reach^2 |n|^2, n = (B - A) x (C - A). Strict, so a degenerate
-// triangle (n = 0) or a NaN is never rejected here.
-bool plane_apart(const Eigen::Vector3d& P, const Eigen::Vector3d& A, const Eigen::Vector3d& B,
-                 const Eigen::Vector3d& C, double reach) {
-  const Eigen::Vector3d n = (B - A).cross(C - A);
-  const double h = (P - A).dot(n);
-  return h * h > reach * reach * n.squaredNorm();
-}
-}  // namespace
 
 template <class Fn>
 bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -259,14 +213,8 @@ bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>
     p.nodes = {v, F_(tri, 0), F_(tri, 1), F_(tri, 2)};
     const Eigen::Vector3d P = x.segment<3>(3 * p.nodes[0]), A = x.segment<3>(3 * p.nodes[1]),
                           B = x.segment<3>(3 * p.nodes[2]), C = x.segment<3>(3 * p.nodes[3]);
-    {  // cheap rejections: boxes, bounding spheres, the triangle's plane (see above)
-      const Eigen::Vector3d pa[1] = {P}, tb[3] = {A, B, C};
-      if (boxes_apart(pa, tb, reach)) continue;
-      const Eigen::Vector3d c = (A + B + C) / 3.0;
-      const double R2 = std::max({(A - c).squaredNorm(), (B - c).squaredNorm(), (C - c).squaredNorm()});
-      if (spheres_apart((P - c).squaredNorm(), std::sqrt(R2), reach)) continue;
-      if (plane_apart(P, A, B, C, reach)) continue;
-    }
+    // A pair clearly beyond reach is skipped before the exact distance (distance_bound.hpp).
+    if (point_triangle_distance_bound(P, A, B, C, reach) > reach) continue;
     const PointTriangleDistanceType type = point_triangle_distance_type(P, A, B, C);
     const double d2 = point_triangle_distance2(P, A, B, C, type);
     if (!(d2 < reach2)) {
@@ -302,13 +250,7 @@ bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>
     p.nodes = {E_(ea, 0), E_(ea, 1), E_(eb, 0), E_(eb, 1)};
     const Eigen::Vector3d A0 = x.segment<3>(3 * p.nodes[0]), A1 = x.segment<3>(3 * p.nodes[1]),
                           B0 = x.segment<3>(3 * p.nodes[2]), B1p = x.segment<3>(3 * p.nodes[3]);
-    {  // cheap rejections: boxes, bounding spheres (see above)
-      const Eigen::Vector3d ea[2] = {A0, A1}, eb[2] = {B0, B1p};
-      if (boxes_apart(ea, eb, reach)) continue;
-    }
-    if (spheres_apart((0.5 * (A0 + A1 - B0 - B1p)).squaredNorm(),
-                      0.5 * ((A1 - A0).norm() + (B1p - B0).norm()), reach))
-      continue;  // bounding-sphere rejection (see spheres_apart)
+    if (edge_edge_distance_bound(A0, A1, B0, B1p, reach) > reach) continue;  // as above
     const EdgeEdgeDistanceType type = edge_edge_distance_type(A0, A1, B0, B1p);
     const double d2 = edge_edge_distance2(A0, A1, B0, B1p, type);
     if (!(d2 < reach2)) {
