@@ -50,6 +50,9 @@ set_target_properties(fabricdrape_cvode PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_definitions(fabricdrape_cvode PRIVATE FABRICDRAPE_BUILDING_CVODE)
 target_link_options(fabricdrape_cvode PRIVATE "LINKER:--exclude-libs,ALL")
+# The same roundings as SUNDIALS's serial vector operations (serial_vector_ops.hpp).
+set_source_files_properties(cpp/fabricdrape/integrate/serial_vector_ops.cpp
+  PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 
 # --- fabricdrape_core ------------------------------------------------------------------------
 file(GLOB_RECURSE FD_CORE_SOURCES CONFIGURE_DEPENDS cpp/fabricdrape/*.cpp)

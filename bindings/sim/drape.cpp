@@ -41,6 +41,9 @@ void define_drape(py::module_& m) {
       .def_readwrite("max_order", &CvodeOptions::max_order)
       .def_readwrite("stability_limit_detection", &CvodeOptions::stability_limit_detection)
       .def_readwrite("recover_inadmissible_iterates", &CvodeOptions::recover_inadmissible_iterates)
+      .def_readwrite("compiled_vector_ops", &CvodeOptions::compiled_vector_ops,
+                     "CVODE's vector operations compiled here, not Debian's unoptimised "
+                     "SUNDIALS ones (bit for bit the same results)")
       .def_readwrite("max_nonlinear_iterations", &CvodeOptions::max_nonlinear_iterations)
       .def_readwrite("nonlinear_convergence_coefficient",
                      &CvodeOptions::nonlinear_convergence_coefficient)

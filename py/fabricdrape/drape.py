@@ -43,6 +43,7 @@ class EngineOptions:
     atol_velocity_m_s: float = 0.1     #: CVODE absolute tolerance on velocities, m/s (docs/engine.md)
     error_norm: str = "rms"            #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
+    compiled_vector_ops: bool = True   #: CVODE's vector operations compiled by fabricdrape (False: Debian's unoptimised SUNDIALS ones; bit for bit the same run)
     check_body_start: bool = True     #: refuse a start with a mesh body through the cloth's triangles (off for a continued drape)
     threads: int = 0                   #: threads of the cloth's evaluations, 1 or 2; 0 = 2 if the machine has two (same trajectory either way)
     energy_growth_limit: float = 1e-2  #: CVODE: refuse a step adding more than this fraction of the energy scale (obstacles at rest; docs/engine.md, "Energy guard")
@@ -112,6 +113,7 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
     c = d.cvode
     c.rtol, c.atol_position_m, c.atol_velocity_m_s = opt.rtol, opt.atol_position_m, opt.atol_velocity_m_s
     c.max_step_s = opt.max_step_s
+    c.compiled_vector_ops = bool(opt.compiled_vector_ops)
     norms = {"rms": _core.ErrorNorm.rms, "per_node": _core.ErrorNorm.per_node,
              "blended": _core.ErrorNorm.blended}
     for field_name in ("error_norm", "settle_error_norm"):

@@ -50,6 +50,7 @@
 
 #include "fabricdrape/integrate/admissible_newton.hpp"
 #include "fabricdrape/integrate/reduced_system.hpp"
+#include "fabricdrape/integrate/serial_vector_ops.hpp"
 
 namespace fabricdrape {
 
@@ -438,6 +439,7 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   s.cvode = CVodeCreate(CV_BDF, s.ctx);
   if (!s.y || !s.abstol || !s.cvode) throw SimulationError("CVODE allocation failed");
   // Every vector CVODE makes is a clone of y and inherits its operations.
+  if (options.compiled_vector_ops) detail::install_compiled_vector_ops(s.y);
   if (n % 3 == 0 && options.error_norm == ErrorNorm::per_node)
     s.y->ops->nvwrmsnorm = &node_wrms_norm<false>;
   if (n % 3 == 0 && options.error_norm == ErrorNorm::blended)

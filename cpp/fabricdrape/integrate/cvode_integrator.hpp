@@ -88,6 +88,11 @@ struct CvodeOptions {
   /// The norm of CVODE's error test and Newton convergence test (ErrorNorm); needs
   /// 3 | #dofs for per_node and blended, else CVODE's RMS is kept.
   ErrorNorm error_norm = ErrorNorm::rms;
+  /// CVODE's vector operations from this library (serial_vector_ops.hpp) instead of
+  /// SUNDIALS's, which Debian 12 builds without optimisation. The same arithmetic: a run
+  /// takes bit for bit the same steps either way (false is kept for that comparison and for
+  /// benchmarks).
+  bool compiled_vector_ops = true;
 };
 
 /// CVODE (BDF, Newton) on a SecondOrderProblem, with a sparse direct solve of the reduced

@@ -220,6 +220,73 @@ TEST(CvodeIntegrator, NonSymmetricDampingUsesLuAndMatchesMatrixExponential) {
   EXPECT_EQ(s.ldlt_factorizations, 0);  // all LU
 }
 
+// CVODE with the library's compiled vector operations (the default) and with SUNDIALS's own
+// serial ones (which Debian builds unoptimised): the same steps and the same final state,
+// bit for bit. Three runs that use different operations: the stiff chain (linear sums,
+// norms, the Nordsieck updates of orders up to 5), the bouncing ball with refused trial
+// states (step cuts and order changes), and ticks passed with advance_past (interpolation,
+// N_VLinearCombination), with the per-node norm.
+TEST(CvodeIntegrator, CompiledVectorOpsGiveBitIdenticalRuns) {
+  struct Outcome {
+    IntegratorStats s;
+    double t;
+    VectorXd x, v;
+  };
+  auto expect_identical = [](const Outcome& a, const Outcome& b) {
+    EXPECT_EQ(a.s.steps, b.s.steps);
+    EXPECT_EQ(a.s.rhs_evals, b.s.rhs_evals);
+    EXPECT_EQ(a.s.jacobian_evals, b.s.jacobian_evals);
+    EXPECT_EQ(a.s.factorizations, b.s.factorizations);
+    EXPECT_EQ(a.s.nonlinear_convergence_failures, b.s.nonlinear_convergence_failures);
+    EXPECT_EQ(a.s.error_test_failures, b.s.error_test_failures);
+    EXPECT_EQ(a.t, b.t);
+    ASSERT_EQ(a.x.size(), b.x.size());
+    EXPECT_TRUE((a.x.array() == b.x.array()).all());
+    EXPECT_TRUE((a.v.array() == b.v.array()).all());
+  };
+  for (int scenario = 0; scenario < 3; ++scenario) {
+    SCOPED_TRACE(scenario);
+    Outcome out[2];
+    for (int compiled = 0; compiled < 2; ++compiled) {
+      CvodeOptions o;
+      o.compiled_vector_ops = compiled == 1;
+      if (scenario == 0) {
+        const Eigen::Index n = 300;
+        const SparseMatrixD T = chain_matrix(n);
+        LinearProblem p(VectorXd::Constant(n, 1e-3), 1e5 * T, 100.0 * T,
+                        VectorXd::Constant(n, -9.81e-3), true);
+        o.rtol = 1e-6;
+        o.atol_position_m = 1e-9;
+        o.atol_velocity_m_s = 1e-7;
+        CvodeIntegrator cv(p, 0.0, VectorXd::Zero(n), VectorXd::Zero(n), o);
+        cv.advance_to(0.5);
+        out[compiled] = {cv.stats(), cv.t(), cv.x(), cv.v()};
+      } else if (scenario == 1) {
+        BouncingBall p;
+        o.rtol = 1e-7;
+        o.atol_position_m = 1e-9;
+        o.atol_velocity_m_s = 1e-7;
+        o.initial_step_s = 1.0;
+        CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), o);
+        cv.advance_to(2.0);
+        EXPECT_GT(p.inadmissible_calls, 0);
+        out[compiled] = {cv.stats(), cv.t(), cv.x(), cv.v()};
+      } else {
+        const Eigen::Index n = 30;  // 10 nodes of 3 dofs: the per-node norm applies
+        const SparseMatrixD T = chain_matrix(n);
+        LinearProblem p(VectorXd::Constant(n, 0.01), 50.0 * T, 0.05 * T,
+                        VectorXd::Constant(n, -0.0981), true);
+        o.error_norm = ErrorNorm::per_node;
+        CvodeIntegrator cv(p, 0.0, VectorXd::LinSpaced(n, 0.0, 0.1), VectorXd::Zero(n), o);
+        for (int k = 1; k <= 40; ++k) cv.advance_past(0.025 * k, 1.0);
+        out[compiled] = {cv.stats(), cv.t(), cv.x(), cv.v()};
+      }
+    }
+    EXPECT_GT(out[1].s.steps, 10);
+    expect_identical(out[0], out[1]);
+  }
+}
+
 TEST(CvodeIntegrator, StepsAroundInadmissibleRegion) {
   BouncingBall p;
   CvodeOptions o;
