@@ -185,6 +185,26 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
       dst_.push_back(9 * q + lr + 3 * lc);
     }
   }
+  // The entries grouped by L's block column (a counting sort), each with its place in the
+  // accumulator: factor_group loads column j of A straight into W, so L needs no zeroing
+  // and no scatter pass before the factorisation (which ran on one thread).
+  {
+    std::vector<int> block_col(Li_.size());
+    for (int j = 0; j < nn; ++j)
+      for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) block_col[p] = j;
+    col_entry_.assign(nn + 1, 0);
+    for (int d : dst_) ++col_entry_[block_col[d / 9] + 1];
+    for (int j = 0; j < nn; ++j) col_entry_[j + 1] += col_entry_[j];
+    std::vector<int> fill(col_entry_.begin(), col_entry_.end() - 1);
+    std::vector<int> src(src_.size()), wdst(dst_.size());
+    for (size_t e = 0; e < dst_.size(); ++e) {
+      const int q = dst_[e] / 9, at = fill[block_col[q]]++;
+      src[at] = src_[e];
+      wdst[at] = 9 * Li_[q] + dst_[e] % 9;  // the accumulator's block of row Li_[q]
+    }
+    src_.swap(src);
+    dst_.swap(wdst);
+  }
 
   Lx_.assign(9 * Li_.size(), 0.0);
   Dinv_.assign(9 * static_cast<size_t>(nn), 0.0);
@@ -278,22 +298,17 @@ bool BlockCholesky::factorize(const SparseMatrixD& A, TaskPair* lanes) {
                              std::to_string(3 * nodes_) + ", " + std::to_string(a_nonzeros_) +
                              " stored entries)"}});
   }
-  // Values of A straight into L's blocks (blocks absent from A, i.e. fill, stay zero).
-  std::fill(Lx_.begin(), Lx_.end(), 0.0);
-  const double* Ax = A.valuePtr();
-  double* Lx = Lx_.data();
-  const size_t ne = src_.size();
-  for (size_t e = 0; e < ne; ++e) Lx[dst_[e]] = Ax[src_[e]];
   for (auto& h : head_) std::fill(h.begin(), h.end(), -1);
+  const double* Ax = A.valuePtr();
   bool ok[2] = {true, true};
-  run_pair(lanes, [&] { ok[0] = factor_group(0, W_.data()); },
-           [&] { ok[1] = factor_group(1, W1_.data()); });
-  if (!ok[0] || !ok[1] || !factor_group(2, W_.data())) return false;
+  run_pair(lanes, [&] { ok[0] = factor_group(0, Ax, W_.data()); },
+           [&] { ok[1] = factor_group(1, Ax, W1_.data()); });
+  if (!ok[0] || !ok[1] || !factor_group(2, Ax, W_.data())) return false;
   factorized_ = true;
   return true;
 }
 
-bool BlockCholesky::factor_group(int g, double* W) {
+bool BlockCholesky::factor_group(int g, const double* Ax, double* W) {
   const int* Lp = Lp_.data();
   const int* Li = Li_.data();
   double* Lx = Lx_.data();
@@ -309,7 +324,9 @@ bool BlockCholesky::factor_group(int g, double* W) {
   const int first_list = g == 2 ? 0 : g, last_list = g == 2 ? 2 : g;
   for (int j : group_cols_[g]) {
     const int p0 = Lp[j], p1 = Lp[j + 1];
-    for (int p = p0; p < p1; ++p) std::copy_n(Lx + 9 * p, 9, W + 9 * Li[p]);
+    // Column j of A into the accumulator (zero where L has fill or A's upper triangle).
+    for (int p = p0; p < p1; ++p) std::fill_n(W + 9 * Li[p], 9, 0.0);
+    for (int e = col_entry_[j], e1 = col_entry_[j + 1]; e < e1; ++e) W[dst_[e]] = Ax[src_[e]];
     for (int list = first_list; list <= last_list; ++list) {
       for (int k = head_[list][j]; k != -1;) {
         const int knext = link[k];

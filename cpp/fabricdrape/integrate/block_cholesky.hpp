@@ -84,7 +84,9 @@ class FABRICDRAPE_CVODE_API BlockCholesky {
   std::vector<int> Li_;           // block row (new node index) of each block; diagonal first
   std::vector<double> Lx_;        // 9 doubles per block, 3x3 column-major
   std::vector<double> Dinv_;      // 9 doubles per node: inverse of the diagonal block L_jj
-  std::vector<int> src_, dst_;    // Lx_[dst_[e]] = A.valuePtr()[src_[e]]
+  // A's stored values by L's block column j: W[dst_[e]] = A.valuePtr()[src_[e]] for e in
+  // [col_entry_[j], col_entry_[j + 1]) loads column j into the accumulator W.
+  std::vector<int> src_, dst_, col_entry_;
   // Workspace of factorize (sized in analyze_pattern).
   std::vector<double> W_;         // dense block column accumulator, 9 doubles per node
   std::vector<int> next_, link_;
@@ -97,8 +99,8 @@ class FABRICDRAPE_CVODE_API BlockCholesky {
   void plan_groups(const std::vector<int>& parent);
   // Left-looking factorisation of the columns of group g (0, 1: a subtree set, reading and
   // writing head_[g]; 2: the top, reading all three lists and writing head_[2]) with
-  // accumulator W. False at a pivot that is not > 0.
-  bool factor_group(int g, double* W);
+  // accumulator W, A's values Ax. False at a pivot that is not > 0.
+  bool factor_group(int g, const double* Ax, double* W);
   mutable std::vector<double> y_;  // solve workspace, n
   bool factorized_ = false;
 };
