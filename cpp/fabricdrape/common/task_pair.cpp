@@ -72,6 +72,21 @@ std::exception_ptr TaskPair::wait() {
   return error_;
 }
 
+void PairBarrier::arrive_and_wait() {
+  const unsigned phase = phase_.load(std::memory_order_acquire);
+  if (arrived_.fetch_add(1, std::memory_order_acq_rel) == 1) {  // the second to arrive
+    arrived_.store(0, std::memory_order_relaxed);
+    phase_.store(phase + 1, std::memory_order_release);
+    return;
+  }
+  for (int spins = 0; phase_.load(std::memory_order_acquire) == phase; ++spins) {
+    if (spins < 4096)
+      FABRICDRAPE_PAUSE();
+    else
+      std::this_thread::yield();
+  }
+}
+
 void TaskPair::helper_loop() {
   unsigned seen = 0;
   for (;;) {

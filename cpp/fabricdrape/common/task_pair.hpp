@@ -45,18 +45,31 @@ class FABRICDRAPE_COMMON_API TaskPair {
   void run(Here&& here, There&& there) {
     using Fn = std::remove_reference_t<There>;  // keeps const: called as it was passed
     auto call = [](void* f) { (*static_cast<Fn*>(f))(); };
-    run_erased(here, call, const_cast<void*>(static_cast<const void*>(&there)));
+    if (!run_erased(here, call, const_cast<void*>(static_cast<const void*>(&there)))) {
+      here();
+      there();
+    }
+  }
+
+  /// Like run(), but only concurrently: for tasks that wait for each other (e.g. at a
+  /// barrier), which would deadlock one after the other. Returns false, having run
+  /// neither, when the helper is not available (threads = 1, a run in progress, a forked
+  /// process); the caller then takes a serial path.
+  template <class Here, class There>
+  bool run_together(Here&& here, There&& there) {
+    using Fn = std::remove_reference_t<There>;
+    auto call = [](void* f) { (*static_cast<Fn*>(f))(); };
+    return run_erased(here, call, const_cast<void*>(static_cast<const void*>(&there)));
   }
 
  private:
+  // Runs here() and call(arg) side by side and returns true, or returns false at once
+  // (running nothing) when the helper is not available.
   template <class Here>
-  void run_erased(Here& here, void (*call)(void*), void* arg) {
+  bool run_erased(Here& here, void (*call)(void*), void* arg) {
     bool idle = false;
-    if (!helper_.joinable() || forked() || !busy_.compare_exchange_strong(idle, true)) {
-      here();
-      call(arg);
-      return;
-    }
+    if (!helper_.joinable() || forked() || !busy_.compare_exchange_strong(idle, true))
+      return false;
     struct Release {
       std::atomic<bool>& b;
       ~Release() { b.store(false); }
@@ -71,6 +84,7 @@ class FABRICDRAPE_COMMON_API TaskPair {
     std::exception_ptr theirs = wait();
     if (mine) std::rethrow_exception(mine);
     if (theirs) std::rethrow_exception(theirs);
+    return true;
   }
   // True in a child process forked after construction: the helper thread did not survive
   // the fork (only the forking thread does), so the child runs both tasks itself.
@@ -89,6 +103,18 @@ class FABRICDRAPE_COMMON_API TaskPair {
   std::exception_ptr error_;
   long owner_pid_ = 0;  // process that started the helper
   std::thread helper_;
+};
+
+/// A barrier for the two tasks of one TaskPair::run_together: each arrive_and_wait() returns
+/// once both tasks have called it (again and again, one phase per pair of calls). Writes
+/// made before a task's call are visible to the other after its own call. Spins (then
+/// yields, as TaskPair::wait does) rather than sleeping: the phases are microseconds long.
+class FABRICDRAPE_COMMON_API PairBarrier {
+ public:
+  void arrive_and_wait();
+
+ private:
+  std::atomic<unsigned> arrived_{0}, phase_{0};
 };
 
 /// lanes->run(here, there), or here() then there() when `lanes` is null.

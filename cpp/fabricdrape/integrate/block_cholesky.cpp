@@ -6,6 +6,7 @@
 #include <string>
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/common/task_pair.hpp"
 
 namespace fabricdrape {
 namespace detail {
@@ -186,7 +187,7 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
     }
   }
   // The entries grouped by L's block column (a counting sort), each with its place in the
-  // accumulator: factor_group loads column j of A straight into W, so L needs no zeroing
+  // accumulator: load_column loads column j of A straight into W, so L needs no zeroing
   // and no scatter pass before the factorisation (which ran on one thread).
   {
     std::vector<int> block_col(Li_.size());
@@ -285,6 +286,10 @@ void BlockCholesky::plan_groups(const std::vector<int>& parent) {
   for (auto& g : group_cols_) g.clear();
   for (int j = 0; j < nn; ++j) group_cols_[group[j]].push_back(j);
   lane_work_ = best_share;
+  // Owners of the top columns, alternating: a top column is updated by nearly every top
+  // column before it, so each lane then sums about half of every top column's updates.
+  top_lane_.assign(nn, 0);
+  for (size_t i = 0; i < group_cols_[2].size(); ++i) top_lane_[group_cols_[2][i]] = i % 2;
 }
 
 bool BlockCholesky::factorize(const SparseMatrixD& A, TaskPair* lanes) {
@@ -300,62 +305,114 @@ bool BlockCholesky::factorize(const SparseMatrixD& A, TaskPair* lanes) {
   }
   for (auto& h : head_) std::fill(h.begin(), h.end(), -1);
   const double* Ax = A.valuePtr();
+  // Left-looking block Cholesky (Davis 2006, sec. 4.8, with 3x3 blocks for scalars):
+  //   L(j:n, j) = (A(j:n, j) - sum_{k<j, L(j,k)!=0} L(j:n, k) L(j, k)^T) L(j,j)^{-T}.
+  // head_[lane][j] lists the lane's columns k whose next unused block row is j (Liu's
+  // linked lists); next_[k] is that block's position in column k. Lane 0 owns the first
+  // subtree set and the top columns with top_lane_ 0, lane 1 the others; a column joins
+  // only its own lane's lists, so the lanes never touch each other's.
   bool ok[2] = {true, true};
-  run_pair(lanes, [&] { ok[0] = factor_group(0, Ax, W_.data()); },
-           [&] { ok[1] = factor_group(1, Ax, W1_.data()); });
-  if (!ok[0] || !ok[1] || !factor_group(2, Ax, W_.data())) return false;
+  run_pair(lanes, [&] { ok[0] = factor_subtrees(0, Ax); }, [&] { ok[1] = factor_subtrees(1, Ax); });
+  if (!ok[0] || !ok[1]) return false;
+  // The top: each column's updates are summed per lane (in W_ and W1_), then added and
+  // finished by the column's owner, side by side when the helper is free (a barrier after
+  // each half), else one lane after the other: the same arithmetic either way.
+  const std::vector<int>& top = group_cols_[2];
+  bool top_ok = true;
+  PairBarrier barrier;
+  const auto lane = [&](int L) {
+    for (int j : top) {
+      accumulate_top_column(L, j, Ax);
+      barrier.arrive_and_wait();
+      if (top_lane_[j] == L && !finish_top_column(j)) top_ok = false;
+      barrier.arrive_and_wait();
+      if (!top_ok) return;
+    }
+  };
+  if (!(lanes && lanes->run_together([&] { lane(0); }, [&] { lane(1); }))) {
+    for (int j : top) {
+      accumulate_top_column(0, j, Ax);
+      accumulate_top_column(1, j, Ax);
+      if (!finish_top_column(j)) return false;
+    }
+  }
+  if (!top_ok) return false;
   factorized_ = true;
   return true;
 }
 
-bool BlockCholesky::factor_group(int g, const double* Ax, double* W) {
+void BlockCholesky::load_column(int j, const double* Ax, bool with_A, double* W) const {
+  // Column j of A into the accumulator (zero where L has fill or A's upper triangle).
+  for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) std::fill_n(W + 9 * Li_[p], 9, 0.0);
+  if (with_A)
+    for (int e = col_entry_[j], e1 = col_entry_[j + 1]; e < e1; ++e) W[dst_[e]] = Ax[src_[e]];
+}
+
+void BlockCholesky::update_column(int L, int j, double* W) {
   const int* Lp = Lp_.data();
   const int* Li = Li_.data();
-  double* Lx = Lx_.data();
+  const double* Lx = Lx_.data();
   int* next = next_.data();
   int* link = link_.data();
-  int* push = head_[g].data();  // lists this group's columns join
-  // Left-looking block Cholesky (Davis 2006, sec. 4.8, with 3x3 blocks for scalars):
-  //   L(j:n, j) = (A(j:n, j) - sum_{k<j, L(j,k)!=0} L(j:n, k) L(j, k)^T) L(j,j)^{-T}.
-  // head[j] lists the columns k whose next unused block row is j (Liu's linked lists);
-  // next[k] is that block's position in column k. A subtree set's columns are updated only
-  // by its own columns (its list heads, head_[g]); a top column by columns of all three
-  // groups (the lists of the two sets end in the top).
-  const int first_list = g == 2 ? 0 : g, last_list = g == 2 ? 2 : g;
-  for (int j : group_cols_[g]) {
-    const int p0 = Lp[j], p1 = Lp[j + 1];
-    // Column j of A into the accumulator (zero where L has fill or A's upper triangle).
-    for (int p = p0; p < p1; ++p) std::fill_n(W + 9 * Li[p], 9, 0.0);
-    for (int e = col_entry_[j], e1 = col_entry_[j + 1]; e < e1; ++e) W[dst_[e]] = Ax[src_[e]];
-    for (int list = first_list; list <= last_list; ++list) {
-      for (int k = head_[list][j]; k != -1;) {
-        const int knext = link[k];
-        const int pos = next[k];  // Li[pos] == j
-        const int kend = Lp[k + 1];
-        const Mat3 LjkT = CMap3(Lx + 9 * pos).transpose();
-        for (int p = pos; p < kend; ++p) Map3(W + 9 * Li[p]).noalias() -= CMap3(Lx + 9 * p) * LjkT;
-        if (pos + 1 < kend) {
-          next[k] = pos + 1;
-          const int r = Li[pos + 1];
-          link[k] = push[r];
-          push[r] = k;
-        }
-        k = knext;
-      }
+  int* head = head_[L].data();
+  for (int k = head[j]; k != -1;) {
+    const int knext = link[k];
+    const int pos = next[k];  // Li[pos] == j
+    const int kend = Lp[k + 1];
+    const Mat3 LjkT = CMap3(Lx + 9 * pos).transpose();
+    for (int p = pos; p < kend; ++p) Map3(W + 9 * Li[p]).noalias() -= CMap3(Lx + 9 * p) * LjkT;
+    if (pos + 1 < kend) {  // on to the list of its next row
+      next[k] = pos + 1;
+      const int r = Li[pos + 1];
+      link[k] = head[r];
+      head[r] = k;
     }
-    double* Ljj = Lx + 9 * p0;
-    double* Dinv = Dinv_.data() + 9 * j;
-    if (!chol3(W + 9 * j, Ljj, Dinv)) return false;
-    const Mat3 LinvT = CMap3(Dinv).transpose();
-    for (int p = p0 + 1; p < p1; ++p) Map3(Lx + 9 * p).noalias() = CMap3(W + 9 * Li[p]) * LinvT;
-    if (p0 + 1 < p1) {
-      next[j] = p0 + 1;
-      const int r = Li[p0 + 1];
-      link[j] = push[r];
-      push[r] = j;
-    }
+    k = knext;
+  }
+}
+
+bool BlockCholesky::finish_column(int L, int j, const double* W) {
+  const int p0 = Lp_[j], p1 = Lp_[j + 1];
+  const int* Li = Li_.data();
+  double* Lx = Lx_.data();
+  double* Dinv = Dinv_.data() + 9 * j;
+  if (!chol3(W + 9 * j, Lx + 9 * p0, Dinv)) return false;
+  const Mat3 LinvT = CMap3(Dinv).transpose();
+  for (int p = p0 + 1; p < p1; ++p) Map3(Lx + 9 * p).noalias() = CMap3(W + 9 * Li[p]) * LinvT;
+  if (p0 + 1 < p1) {  // column j joins the list of its first row below the diagonal
+    next_[j] = p0 + 1;
+    const int r = Li[p0 + 1];
+    link_[j] = head_[L][r];
+    head_[L][r] = j;
   }
   return true;
+}
+
+bool BlockCholesky::factor_subtrees(int g, const double* Ax) {
+  double* W = g == 0 ? W_.data() : W1_.data();
+  for (int j : group_cols_[g]) {
+    load_column(j, Ax, true, W);
+    update_column(g, j, W);
+    if (!finish_column(g, j, W)) return false;
+  }
+  return true;
+}
+
+void BlockCholesky::accumulate_top_column(int L, int j, const double* Ax) {
+  double* W = L == 0 ? W_.data() : W1_.data();
+  load_column(j, Ax, top_lane_[j] == L, W);
+  update_column(L, j, W);
+}
+
+bool BlockCholesky::finish_top_column(int j) {
+  const int L = top_lane_[j];
+  double* W = L == 0 ? W_.data() : W1_.data();
+  const double* other = L == 0 ? W1_.data() : W_.data();
+  for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) {
+    const int r = 9 * Li_[p];
+    for (int c = 0; c < 9; ++c) W[r + c] += other[r + c];
+  }
+  return finish_column(L, j, W);
 }
 
 void BlockCholesky::solve_into(const Eigen::Ref<const Eigen::VectorXd>& b,

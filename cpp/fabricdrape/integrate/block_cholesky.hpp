@@ -52,8 +52,11 @@ class FABRICDRAPE_CVODE_API BlockCholesky {
   /// not finite or not > 0. No heap allocation.
   /// The columns are factorised in three groups planned by analyze_pattern: two disjoint
   /// sets of elimination subtrees (independent of each other: a column is updated only by
-  /// its descendants), then the columns above them. With `lanes` the two sets run side by
-  /// side; the arithmetic is the same either way, so the factor is bit-identical.
+  /// its descendants), then the columns above them (the top), whose updates are summed in
+  /// two lanes: lane 0 takes those from the first set and from every other top column,
+  /// lane 1 the rest. With `lanes` the two sets, and then the two lanes of each top column,
+  /// run side by side; the arithmetic is the same either way, so the factor is
+  /// bit-identical.
   bool factorize(const SparseMatrixD& A, TaskPair* lanes = nullptr);
 
   /// Estimated shares of the factorisation's work (block updates) in the two subtree sets
@@ -90,17 +93,27 @@ class FABRICDRAPE_CVODE_API BlockCholesky {
   // Workspace of factorize (sized in analyze_pattern).
   std::vector<double> W_;         // dense block column accumulator, 9 doubles per node
   std::vector<int> next_, link_;
-  std::vector<int> head_[3];      // per column group: heads of Liu's update lists
-  std::vector<double> W1_;        // group 1's accumulator (group 0 and the top use W_)
+  std::vector<int> head_[2];      // per lane: heads of Liu's update lists
+  std::vector<double> W1_;        // lane 1's accumulator (lane 0 uses W_)
   std::vector<int> group_cols_[3];  // columns of the two subtree sets and of the top, ascending
+  std::vector<char> top_lane_;      // per top column: the lane that owns and finishes it
   std::array<double, 3> lane_work_{{1.0, 0.0, 0.0}};
 
-  // Splits the elimination tree (parent[j], -1 at a root) into the three column groups.
+  // Splits the elimination tree (parent[j], -1 at a root) into the three column groups and
+  // the top columns between the lanes.
   void plan_groups(const std::vector<int>& parent);
-  // Left-looking factorisation of the columns of group g (0, 1: a subtree set, reading and
-  // writing head_[g]; 2: the top, reading all three lists and writing head_[2]) with
-  // accumulator W, A's values Ax. False at a pivot that is not > 0.
-  bool factor_group(int g, const double* Ax, double* W);
+  // Column j of A (with_A; else zeros) into the accumulator W, on column j's pattern.
+  void load_column(int j, const double* Ax, bool with_A, double* W) const;
+  // W -= the updates of column j by lane L's columns on its list at j; they move on.
+  void update_column(int L, int j, double* W);
+  // L(:, j) from the summed column W; j joins lane L's lists. False at a pivot <= 0.
+  bool finish_column(int L, int j, const double* W);
+  // The columns of subtree set g (lane g), in order. False at a pivot <= 0.
+  bool factor_subtrees(int g, const double* Ax);
+  // Lane L's part of top column j (A's values if it owns j, its updates), into its W.
+  void accumulate_top_column(int L, int j, const double* Ax);
+  // The owner of top column j adds the other lane's part and finishes it.
+  bool finish_top_column(int j);
   mutable std::vector<double> y_;  // solve workspace, n
   bool factorized_ = false;
 };

@@ -102,3 +102,45 @@ TEST(TaskPair, RefusesThreadCountsOtherThanOneOrTwo) {
     }
   }
 }
+
+TEST(TaskPair, RunTogetherRunsTasksSideBySideOrNotAtAll) {
+  // Two tasks that meet at a PairBarrier 1,000 times, passing a counter back and forth:
+  // each phase sees the other task's write of the phase before. They could not finish one
+  // after the other, so run_together must run them concurrently or not at all.
+  TaskPair two(2);
+  PairBarrier barrier;
+  std::vector<int> seen_here, seen_there;
+  int shared = 0;
+  const bool ran = two.run_together(
+      [&] {
+        for (int i = 0; i < 1000; ++i) {
+          if (i % 2 == 0) shared = i;
+          barrier.arrive_and_wait();
+          seen_here.push_back(shared);
+          barrier.arrive_and_wait();
+        }
+      },
+      [&] {
+        for (int i = 0; i < 1000; ++i) {
+          if (i % 2 == 1) shared = i;
+          barrier.arrive_and_wait();
+          seen_there.push_back(shared);
+          barrier.arrive_and_wait();
+        }
+      });
+  ASSERT_TRUE(ran);
+  ASSERT_EQ(seen_here.size(), 1000u);
+  for (int i = 0; i < 1000; ++i) {
+    EXPECT_EQ(seen_here[i], i);
+    EXPECT_EQ(seen_there[i], i);
+  }
+  // Without a free helper nothing runs and the answer is false: one thread, or a call made
+  // from inside a task of the same pair.
+  TaskPair one(1);
+  int calls = 0;
+  EXPECT_FALSE(one.run_together([&] { ++calls; }, [&] { ++calls; }));
+  bool inner = true;
+  two.run([&] { inner = two.run_together([&] { ++calls; }, [&] { ++calls; }); }, [] {});
+  EXPECT_FALSE(inner);
+  EXPECT_EQ(calls, 0);
+}
