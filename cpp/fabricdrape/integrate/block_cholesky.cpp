@@ -67,24 +67,41 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
   a_nonzeros_ = A.nonZeros();
 
   // --- node graph and its AMD ordering ------------------------------------------------------
-  // One entry per coupled node pair (i, j), symmetrised, plus the diagonal.
-  std::vector<Eigen::Triplet<double, int>> trip;
-  trip.reserve(static_cast<size_t>(A.nonZeros() / 9 + nn));
-  for (Eigen::Index c = 0; c < A.outerSize(); ++c)
-    for (SparseMatrixD::InnerIterator it(A, c); it; ++it) {
-      const int i = static_cast<int>(it.row() / 3), j = static_cast<int>(c / 3);
-      if (i != j) {
-        trip.emplace_back(i, j, 1.0);
-        trip.emplace_back(j, i, 1.0);
+  // Column o of H: the nodes coupled to node o in A's columns 3o..3o+2, each once, and o
+  // itself (Eigen's minimum_degree_ordering returned the identity on a node graph without
+  // its diagonal: seen on a 50 x 50 cloth, 3.6x the fill of SimplicialLLT). G = H + H^T,
+  // the symmetric node graph. Built per node, not from one triplet per stored value of A:
+  // those 600,000 triplets were a third of an analysis in Example 1 with self-collision.
+  const int* a_outer = A.outerIndexPtr();
+  const int* a_inner = A.innerIndexPtr();
+  const int* a_nnz = A.innerNonZeroPtr();  // null when compressed
+  std::vector<int> Hp(nn + 1, 0), Hi;
+  Hi.reserve(static_cast<size_t>(A.nonZeros() / 9 + nn));
+  {
+    std::vector<int> mark(nn, -1);
+    for (int o = 0; o < nn; ++o) {
+      const size_t begin = Hi.size();
+      mark[o] = o;
+      Hi.push_back(o);
+      for (int c = 3 * o; c < 3 * o + 3; ++c) {
+        const int end = a_nnz ? a_outer[c] + a_nnz[c] : a_outer[c + 1];
+        for (int p = a_outer[c]; p < end; ++p) {
+          const int node = a_inner[p] / 3;
+          if (mark[node] != o) {
+            mark[node] = o;
+            Hi.push_back(node);
+          }
+        }
       }
+      std::sort(Hi.begin() + static_cast<std::ptrdiff_t>(begin), Hi.end());
+      Hp[o + 1] = static_cast<int>(Hi.size());
     }
-  // The diagonal must be stored: Eigen's minimum_degree_ordering returned the identity on a
-  // node graph without it (seen on a 50 x 50 cloth: 3.6x the fill of SimplicialLLT).
-  for (int i = 0; i < nn; ++i) trip.emplace_back(i, i, 1.0);
-  Eigen::SparseMatrix<double, Eigen::ColMajor, int> G(nn, nn);
-  G.setFromTriplets(trip.begin(), trip.end());  // duplicates summed: pattern only matters
-  trip.clear();
-  trip.shrink_to_fit();
+  }
+  const std::vector<double> ones(Hi.size(), 1.0);
+  const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::ColMajor, int>> H(
+      nn, nn, static_cast<int>(Hi.size()), Hp.data(), Hi.data(), ones.data());
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> G = H;
+  G += Eigen::SparseMatrix<double, Eigen::ColMajor, int>(H.transpose());
   perm_.resize(nn);
   std::vector<int> inv(nn);
   if (nn > 1) {
@@ -159,31 +176,28 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
   }
 
   // --- map from A's stored values to L's blocks ------------------------------------------
+  // Per node of A: the positions of L's column j = inv[o] by row (at[i]), then each stored
+  // value of A's columns 3o..3o+2 in the lower block triangle finds its block in O(1).
   src_.clear();
   dst_.clear();
   src_.reserve(static_cast<size_t>(A.nonZeros() / 2 + 3 * nn));
   dst_.reserve(src_.capacity());
-  const int* outer = A.outerIndexPtr();
-  const int* inner = A.innerIndexPtr();
-  const int* nnz = A.innerNonZeroPtr();  // null when compressed
-  for (int c = 0; c < 3 * nn; ++c) {
-    const int j = inv[c / 3], lc = c % 3;
-    const int end = nnz ? outer[c] + nnz[c] : outer[c + 1];
-    for (int p = outer[c]; p < end; ++p) {
-      const int r = inner[p];
-      const int i = inv[r / 3], lr = r % 3;
-      int q;
-      if (i == j) {
-        if (lr < lc) continue;  // upper part of a diagonal block: its mirror is read
-        q = Lp_[j];
-      } else if (i > j) {
-        const auto first = Li_.begin() + Lp_[j] + 1, last = Li_.begin() + Lp_[j + 1];
-        q = static_cast<int>(std::lower_bound(first, last, i) - Li_.begin());
-      } else {
-        continue;  // upper block triangle: the mirror block is read
+  {
+    std::vector<int> at(nn, -1);
+    for (int o = 0; o < nn; ++o) {
+      const int j = inv[o];
+      for (int q = Lp_[j]; q < Lp_[j + 1]; ++q) at[Li_[q]] = q;
+      for (int lc = 0; lc < 3; ++lc) {
+        const int c = 3 * o + lc;
+        const int end = a_nnz ? a_outer[c] + a_nnz[c] : a_outer[c + 1];
+        for (int p = a_outer[c]; p < end; ++p) {
+          const int r = a_inner[p];
+          const int i = inv[r / 3], lr = r % 3;
+          if (i < j || (i == j && lr < lc)) continue;  // upper: its mirror is read
+          src_.push_back(p);
+          dst_.push_back(9 * at[i] + lr + 3 * lc);  // rows i >= j of column j are in L
+        }
       }
-      src_.push_back(p);
-      dst_.push_back(9 * q + lr + 3 * lc);
     }
   }
   // The entries grouped by L's block column (a counting sort), each with its place in the
