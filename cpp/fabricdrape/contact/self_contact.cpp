@@ -182,7 +182,8 @@ void SelfContactBarrier::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
 template <class Fn>
 bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>& x,
                                          const SelfContactCandidates& c, bool want_grad,
-                                         bool want_hess, bool throw_on_bad, Fn&& f) const {
+                                         bool want_hess, bool throw_on_bad, Fn&& f,
+                                         size_t first, size_t last) const {
   const double dhat = params_.dhat_m, th = params_.thickness_m;
   const double reach = th + dhat, reach2 = reach * reach;
   const auto bad = [&](const SelfContactPair& p) {
@@ -207,7 +208,10 @@ bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>
     B1 = r.d1;
     B2 = r.d2_1_m2;
   };
-  for (const auto& pt : c.point_triangle) {
+  const size_t npt = c.point_triangle.size();
+  const size_t pt_end = std::min(last, npt);
+  for (size_t q = first; q < pt_end; ++q) {  // none when first >= npt
+    const auto& pt = c.point_triangle[q];
     const int v = pt[0], tri = pt[1];
     p.edge_edge = false;
     p.nodes = {v, F_(tri, 0), F_(tri, 1), F_(tri, 2)};
@@ -244,7 +248,11 @@ bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>
   }
   Vector12d gc;
   Matrix12d Hc;
-  for (const auto& ee : c.edge_edge) {
+  // Edge-edge pair q has the index npt + q in [first, last).
+  const size_t ee_begin = std::max(first, npt) - npt;
+  const size_t ee_end = std::min(std::max(last, npt) - npt, c.edge_edge.size());
+  for (size_t q = ee_begin; q < ee_end; ++q) {
+    const auto& ee = c.edge_edge[q];
     const int ea = ee[0], eb = ee[1];
     p.edge_edge = true;
     p.nodes = {E_(ea, 0), E_(ea, 1), E_(eb, 0), E_(eb, 1)};
@@ -339,6 +347,31 @@ void SelfContactBarrier::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x
                     for (int i = 0; i < 4; ++i) grad.segment<3>(3 * p.nodes[i]) += g.segment<3>(3 * i);
                     if (kinematics && pair_kinematics(x, p, k)) kinematics->push_back(k);
                   });
+}
+
+bool SelfContactBarrier::pair_values(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     const SelfContactCandidates& c, size_t first, size_t last,
+                                     std::vector<double>& out) const {
+  check_size(x);
+  return for_each_active(
+      x, c, false, false, false,
+      [&](const SelfContactPair&, double e, const Vector12d&, const Matrix12d&) {
+        out.push_back(e);
+      },
+      first, last);
+}
+
+void SelfContactBarrier::pair_gradients(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                        const SelfContactCandidates& c, size_t first,
+                                        size_t last,
+                                        std::vector<SelfContactPairGradient>& out) const {
+  check_size(x);
+  for_each_active(
+      x, c, true, false, true,
+      [&](const SelfContactPair& p, double, const Vector12d& g, const Matrix12d&) {
+        out.push_back({p.nodes, g});
+      },
+      first, last);
 }
 
 void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,

@@ -58,6 +58,8 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -162,6 +164,13 @@ struct SelfContactKinematics {
   double normal_force_N = 0.0;
 };
 
+/// One active pair's part of the barrier's gradient: its nodes (as SelfContactPair::nodes)
+/// and dE/dx at them (node k's three components at 3k), J/m.
+struct SelfContactPairGradient {
+  std::array<int, 4> nodes{};
+  Eigen::Matrix<double, 12, 1> grad = Eigen::Matrix<double, 12, 1>::Zero();
+};
+
 /// The self-contact barrier of one cloth. Immutable. Every evaluation runs its own broad
 /// phase (candidates(x) is rebuilt, not cached, so const methods stay thread-safe); the
 /// overloads taking SelfContactCandidates let a caller share one broad phase among
@@ -194,6 +203,17 @@ class SelfContactBarrier : public EnergyTerm {
   void add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
                    Triplets& hess, bool project_psd,
                    std::vector<SelfContactKinematics>* kinematics = nullptr) const;
+
+  /// Candidates are indexed as the point-triangle pairs of `c` followed by its edge-edge
+  /// pairs. The energies of the active pairs with indices in [first, last), appended to
+  /// `out` in that order; false (at once) at an inadmissible pair, where value() is +inf.
+  /// Unlike value(), it does not check the whole of x for non-finite values.
+  bool pair_values(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
+                   size_t first, size_t last, std::vector<double>& out) const;
+  /// Their gradients, appended in that order; SelfContactPair rules as add_gradient()
+  /// (throws SimulationError at an inadmissible pair). add_gradient() adds exactly these.
+  void pair_gradients(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
+                      size_t first, size_t last, std::vector<SelfContactPairGradient>& out) const;
 
   /// Broad phase at x (3 #V, m; must be finite, else InvalidInput naming the first bad entry),
   /// boxes inflated by an extra `extra_margin_m` / 2. `lanes`: with a helper thread, the
@@ -235,9 +255,12 @@ class SelfContactBarrier : public EnergyTerm {
   // The kinematics of one active pair into k; false (k unusable) at a zero distance.
   bool pair_kinematics(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactPair& p,
                        SelfContactKinematics& k) const;
+  // Only the candidates with indices in [first, last) of the point-triangle pairs followed
+  // by the edge-edge pairs.
   template <class Fn>
   bool for_each_active(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
-                       bool want_grad, bool want_hess, bool throw_on_bad, Fn&& f) const;
+                       bool want_grad, bool want_hess, bool throw_on_bad, Fn&& f,
+                       size_t first = 0, size_t last = SIZE_MAX) const;
 
   Eigen::MatrixX3i F_;
   Eigen::MatrixX2i E_;

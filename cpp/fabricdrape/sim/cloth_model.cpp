@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <utility>
 #include <variant>
 
 #include "fabricdrape/collision/ccd.hpp"
 #include "fabricdrape/contact/contact_points.hpp"
+#include "fabricdrape/contact/self_contact_work.hpp"
 #include "fabricdrape/collision/obstacle_ccd.hpp"
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/common/small_matrix.hpp"
@@ -265,31 +267,47 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   // Bending (a hinge angle per edge: the costliest elastic term) into its own gradient, on
   // the helper lane when there is one; subtracted last either way, so the sum is the same.
   Eigen::VectorXd grad_bending = Eigen::VectorXd::Zero(x.size());
-  const auto bending = [&] { bending_->add_gradient(x, grad_bending); };
+  SelfContactCandidates own;
+  if (self_contact_ && !sc) {
+    self_contact_->candidates(x, own);
+    sc = &own;
+  }
+  // Without self-contact damping, the pairs' gradient is shared by both threads once each is
+  // done with its own terms (self_contact_work.hpp) and added in candidate order; the
+  // damping and contact forces are then summed apart and added after it. With damping, the
+  // pairs' kinematics come from the gradient's pass, on the calling thread.
+  const bool damped = self_contact_ && self_damping_->active();
+  std::optional<SelfContactWork> shared;
+  if (self_contact_ && !damped)
+    shared.emplace(*self_contact_, x, *sc, SelfContactWork::What::gradient);
+  const auto bending = [&] {
+    bending_->add_gradient(x, grad_bending);
+    if (shared) shared->work();
+  };
   // The node contacts first, their distance queries in two halves side by side: against a
   // mesh body (an AABB tree query per node) they are most of a force evaluation.
   std::vector<NodeContact> cs;
   if (!obstacles.empty()) barrier(obstacles).contacts(x, cs, lanes);
+  Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
+  Eigen::VectorXd F_rest;  // with `shared`: the damping and contact forces, N
   const auto rest = [&] {
     // F = -dE/dx for the conservative terms
-    Eigen::VectorXd grad = Eigen::VectorXd::Zero(x.size());
     membrane_->add_gradient(x, grad);
     gravity_->add_gradient(x, grad);
-    SelfContactCandidates own;
-    if (self_contact_ && !sc) {
-      self_contact_->candidates(x, own);
-      sc = &own;
-    }
-    // The pairs' kinematics for their damping and friction come from the gradient's pass.
     std::vector<SelfContactKinematics> pairs;
-    const bool damped = self_contact_ && self_damping_->active();
-    if (self_contact_) self_contact_->add_gradient(x, *sc, grad, damped ? &pairs : nullptr);
-    F = -grad;
-    if (damped) self_damping_->add_force(v, pairs, F);
+    if (shared) {
+      F_rest.setZero(x.size());
+    } else {
+      if (self_contact_) self_contact_->add_gradient(x, *sc, grad, damped ? &pairs : nullptr);
+      F = -grad;
+    }
+    Eigen::Ref<Eigen::VectorXd> Fd = shared ? Eigen::Ref<Eigen::VectorXd>(F_rest) : F;
+    if (damped) self_damping_->add_force(v, pairs, Fd);
     // damping: -alpha M v and the membrane strain-rate term
-    F.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
+    Fd.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
     if (options_.damping.membrane_beta_s > 0)
-      membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, F);
+      membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, Fd);
+    if (shared) shared->work();
     if (!obstacles.empty()) {
       // The contact force is the sum of the obstacles' own forces, in obstacle order, so
       // the parts handed out for the reactions add up to it exactly.
@@ -299,7 +317,7 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
       parts = contact_forces_by_obstacle(x, v, obstacles, cs);
       Eigen::VectorXd fc = parts[0];
       for (size_t k = 1; k < parts.size(); ++k) fc += parts[k];
-      F += fc;
+      Fd += fc;
       if (contact_force) *contact_force = std::move(fc);
     } else {
       if (contact_force) contact_force->setZero(x.size());
@@ -307,6 +325,11 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
     }
   };
   run_pair(lanes, rest, bending);
+  if (shared) {
+    shared->add_gradient(grad);
+    F = -grad;
+    F += F_rest;
+  }
   F -= grad_bending;
 }
 
@@ -586,16 +609,28 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
   ClothEnergies e;
   // The node barrier first, its distance queries in two halves side by side (forces()).
   e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x, lanes);
-  const auto bending = [&] { e.bending_J = bending_->value(x); };
+  // The self-contact pairs shared by both threads once each is done with its own terms
+  // (self_contact_work.hpp: the same sum as one pass).
+  SelfContactCandidates own;
+  if (self_contact_ && !sc) {
+    self_contact_->candidates(x, own);
+    sc = &own;
+  }
+  std::optional<SelfContactWork> pairs;
+  if (self_contact_) pairs.emplace(*self_contact_, x, *sc, SelfContactWork::What::value);
+  const auto bending = [&] {
+    e.bending_J = bending_->value(x);
+    if (pairs) pairs->work();
+  };
   const auto rest = [&] {
     e.membrane_J = membrane_->value(x);
     e.gravity_J = gravity_->value(x);
     for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
       e.contact_J += bv.barrier.value(x) + bv.edges.value(x);
-    if (self_contact_)
-      e.self_contact_J = sc ? self_contact_->value(x, *sc) : self_contact_->value(x);
+    if (pairs) pairs->work();
   };
   run_pair(lanes, rest, bending);
+  if (pairs) e.self_contact_J = pairs->value();
   return e;
 }
 

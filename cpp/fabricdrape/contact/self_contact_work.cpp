@@ -1,0 +1,55 @@
+#include "fabricdrape/contact/self_contact_work.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "fabricdrape/common/error.hpp"
+
+namespace fabricdrape {
+
+SelfContactWork::SelfContactWork(const SelfContactBarrier& barrier,
+                                 const Eigen::Ref<const Eigen::VectorXd>& x,
+                                 const SelfContactCandidates& c, What what)
+    : barrier_(barrier), x_(x), c_(c), what_(what) {
+  const size_t n = c.point_triangle.size() + c.edge_edge.size();
+  chunks_.resize((n + kSelfContactChunkPairs - 1) / kSelfContactChunkPairs);
+}
+
+void SelfContactWork::work() {
+  const size_t n = c_.point_triangle.size() + c_.edge_edge.size();
+  for (size_t k = next_.fetch_add(1, std::memory_order_relaxed); k < chunks_.size();
+       k = next_.fetch_add(1, std::memory_order_relaxed)) {
+    Chunk& ch = chunks_[k];
+    const size_t first = k * kSelfContactChunkPairs;
+    const size_t last = std::min(n, first + kSelfContactChunkPairs);
+    try {
+      if (what_ == What::value)
+        ch.admissible = barrier_.pair_values(x_, c_, first, last, ch.values);
+      else
+        barrier_.pair_gradients(x_, c_, first, last, ch.gradients);
+    } catch (...) {
+      ch.error = std::current_exception();
+    }
+  }
+}
+
+double SelfContactWork::value() const {
+  if (!x_.allFinite()) return std::numeric_limits<double>::infinity();  // as the barrier's value()
+  double E = 0.0;
+  for (const Chunk& ch : chunks_) {
+    if (ch.error) std::rethrow_exception(ch.error);
+    if (!ch.admissible) return std::numeric_limits<double>::infinity();
+    for (double e : ch.values) E += e;
+  }
+  return E;
+}
+
+void SelfContactWork::add_gradient(Eigen::Ref<Eigen::VectorXd> grad) const {
+  for (const Chunk& ch : chunks_)
+    if (ch.error) std::rethrow_exception(ch.error);
+  for (const Chunk& ch : chunks_)
+    for (const SelfContactPairGradient& g : ch.gradients)
+      for (int i = 0; i < 4; ++i) grad.segment<3>(3 * g.nodes[i]) += g.grad.segment<3>(3 * i);
+}
+
+}  // namespace fabricdrape

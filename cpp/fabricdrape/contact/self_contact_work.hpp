@@ -1,0 +1,66 @@
+// One self-contact evaluation (the barrier's value or gradient over a candidate list)
+// shared out between the two threads of a TaskPair.
+//
+// In Example 1 with self-collision the pairs' gradient was 72 % of the calling thread's
+// part of a force evaluation, while the helper's part (bending) took 45 % as long, and the
+// pairs' value likewise outweighed bending in the energy guard (docs/engine.md). Both
+// threads call work() once they are done with their own terms: each takes chunks of
+// kChunkPairs candidates from a shared counter and keeps the chunk's results apart. The
+// results are then combined in candidate order, so the energy and the gradient are the bits
+// a single pass gives (SelfContactBarrier::value, add_gradient), whichever thread took
+// which chunk, and with one thread or two.
+#pragma once
+
+#include <Eigen/Core>
+#include <atomic>
+#include <cstddef>
+#include <exception>
+#include <vector>
+
+#include "fabricdrape/contact/self_contact.hpp"
+
+namespace fabricdrape {
+
+/// Candidates per chunk of SelfContactWork.
+inline constexpr size_t kSelfContactChunkPairs = 256;
+
+class SelfContactWork {
+ public:
+  enum class What { value, gradient };
+
+  /// The evaluation of `what` for `barrier` at x (3 #V, m) over the candidates `c` (valid at
+  /// x). All three must outlive the object; nothing is evaluated until work().
+  SelfContactWork(const SelfContactBarrier& barrier, const Eigen::Ref<const Eigen::VectorXd>& x,
+                  const SelfContactCandidates& c, What what);
+  SelfContactWork(const SelfContactWork&) = delete;
+  SelfContactWork& operator=(const SelfContactWork&) = delete;
+
+  /// Evaluates chunks until none is left. Any number of threads may call it at once; it
+  /// never throws (an error is kept with its chunk for the results below).
+  void work();
+
+  /// After every work() call has returned (and at least one was made): the barrier's
+  /// energy, J, the pairs' energies summed in candidate order; +inf at an inadmissible pair
+  /// (What::value).
+  double value() const;
+  /// grad (3 #V) += the pairs' gradients, J/m, in candidate order (What::gradient).
+  /// Rethrows the error of the first chunk that had one (an inadmissible pair:
+  /// SimulationError, as SelfContactBarrier::add_gradient), before adding anything.
+  void add_gradient(Eigen::Ref<Eigen::VectorXd> grad) const;
+
+ private:
+  struct Chunk {
+    std::vector<double> values;
+    std::vector<SelfContactPairGradient> gradients;
+    bool admissible = true;
+    std::exception_ptr error;
+  };
+  const SelfContactBarrier& barrier_;
+  Eigen::Ref<const Eigen::VectorXd> x_;
+  const SelfContactCandidates& c_;
+  What what_;
+  std::vector<Chunk> chunks_;
+  std::atomic<size_t> next_{0};
+};
+
+}  // namespace fabricdrape
