@@ -490,11 +490,21 @@ void BendingEnergy::check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const {
 }
 
 void BendingEnergy::eval_hinges(const double* x, bool grad, HingeValues& hs) const {
+  size_hinges(grad, hs);
+  eval_hinge_range(x, grad, hs, 0, interior_.size());
+}
+
+void BendingEnergy::size_hinges(bool grad, HingeValues& hs) const {
   hs.psi.assign(hinges_.size(), 0.0);
   hs.dps.assign(hinges_.size(), 0.0);
   hs.d2ps.assign(hinges_.size(), 0.0);
   if (grad) hs.grad.resize(hinges_.size());
-  for (int e : interior_) {
+}
+
+void BendingEnergy::eval_hinge_range(const double* x, bool grad, HingeValues& hs, size_t first,
+                                     size_t last) const {
+  for (size_t q = first; q < last; ++q) {
+    const int e = interior_[q];
     const Hinge& h = hinges_[e];
     Vector3d p[4];
     for (int k = 0; k < 4; ++k) p[k] = Eigen::Map<const Vector3d>(x + 3 * h.node[k]);
@@ -544,6 +554,10 @@ double BendingEnergy::value(const Eigen::Ref<const Eigen::VectorXd>& x) const {
   check_x(x);
   HingeValues hs;
   eval_hinges(x.data(), false, hs);
+  return value_from_hinges(hs);
+}
+
+double BendingEnergy::value_from_hinges(const HingeValues& hs) const {
   double E = 0.0;
   for (const ElementCurvature& ec : curv_) {
     const Vector3d kappa = curvature(ec, hs);
@@ -560,6 +574,11 @@ void BendingEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
                                                     "must match x (" + std::to_string(x.size()) + ")"}});
   HingeValues hs;
   eval_hinges(x.data(), true, hs);
+  add_gradient_from_hinges(hs, grad);
+}
+
+void BendingEnergy::add_gradient_from_hinges(const HingeValues& hs,
+                                             Eigen::Ref<Eigen::VectorXd> grad) const {
   std::vector<double> m;
   moments(hs, m);
   for (int e : interior_) {

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,8 @@ class BendingEnergy : public EnergyTerm {
 
   HingeFunction hinge_function() const { return hinge_; }
 
+  class Shared;  // a value or gradient with its hinge angles shared out (bending_shared.hpp)
+
  private:
   static constexpr int kMaxNodes = 12;   // element stencil: nodes
   static constexpr int kMaxHinges = 9;   // element stencil: interior edges (hinges)
@@ -133,6 +136,15 @@ class BendingEnergy : public EnergyTerm {
   // Fills psi (and with `grad`, dps, d2ps, dtheta/dx) of every hinge; throws SimulationError
   // on a collapsed or non-finite hinge.
   void eval_hinges(const double* x, bool grad, HingeValues& hs) const;
+  // eval_hinges in two parts: the arrays sized (and zeroed), then the interior hinges
+  // interior_[first, last) evaluated (each writes only its own entries).
+  void size_hinges(bool grad, HingeValues& hs) const;
+  void eval_hinge_range(const double* x, bool grad, HingeValues& hs, size_t first,
+                        size_t last) const;
+  size_t num_interior_hinges() const { return interior_.size(); }
+  // value() and add_gradient() from the hinge values at x.
+  double value_from_hinges(const HingeValues& hs) const;
+  void add_gradient_from_hinges(const HingeValues& hs, Eigen::Ref<Eigen::VectorXd> grad) const;
   // kappa_f = L psi of element e (Voigt, 1/m).
   Eigen::Vector3d curvature(const ElementCurvature& e, const HingeValues& hs) const;
   // J = d psi / dx of the element's hinges (36 x 9, zero beyond its nodes and hinges).

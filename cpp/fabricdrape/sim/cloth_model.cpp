@@ -11,6 +11,7 @@
 #include "fabricdrape/collision/ccd.hpp"
 #include "fabricdrape/contact/contact_points.hpp"
 #include "fabricdrape/contact/self_contact_work.hpp"
+#include "fabricdrape/energy/bending_shared.hpp"
 #include "fabricdrape/collision/obstacle_ccd.hpp"
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/common/small_matrix.hpp"
@@ -280,8 +281,15 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
   std::optional<SelfContactWork> shared;
   if (self_contact_ && !damped)
     shared.emplace(*self_contact_, x, *sc, SelfContactWork::What::gradient);
+  // With a helper thread, the hinge angles are shared too (bending_shared.hpp): the helper
+  // starts on them, the caller joins when done with its own terms.
+  std::optional<BendingEnergy::Shared> hinges;
+  if (lanes) hinges.emplace(*bending_, x, true);
   const auto bending = [&] {
-    bending_->add_gradient(x, grad_bending);
+    if (hinges)
+      hinges->finish_gradient(grad_bending);
+    else
+      bending_->add_gradient(x, grad_bending);
     if (shared) shared->work();
   };
   // The node contacts first, their distance queries in two halves side by side: against a
@@ -307,7 +315,6 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
     Fd.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
     if (options_.damping.membrane_beta_s > 0)
       membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, Fd);
-    if (shared) shared->work();
     if (!obstacles.empty()) {
       // The contact force is the sum of the obstacles' own forces, in obstacle order, so
       // the parts handed out for the reactions add up to it exactly.
@@ -323,6 +330,8 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
       if (contact_force) contact_force->setZero(x.size());
       if (contact_force_by_obstacle) contact_force_by_obstacle->clear();
     }
+    if (hinges) hinges->work();
+    if (shared) shared->work();
   };
   run_pair(lanes, rest, bending);
   if (shared) {
@@ -618,8 +627,10 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
   }
   std::optional<SelfContactWork> pairs;
   if (self_contact_) pairs.emplace(*self_contact_, x, *sc, SelfContactWork::What::value);
+  std::optional<BendingEnergy::Shared> hinges;  // as in forces()
+  if (lanes) hinges.emplace(*bending_, x, false);
   const auto bending = [&] {
-    e.bending_J = bending_->value(x);
+    e.bending_J = hinges ? hinges->finish_value() : bending_->value(x);
     if (pairs) pairs->work();
   };
   const auto rest = [&] {
@@ -627,6 +638,7 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
     e.gravity_J = gravity_->value(x);
     for (const BodyVertexBarrier& bv : body_vertex_barriers(obstacles))
       e.contact_J += bv.barrier.value(x) + bv.edges.value(x);
+    if (hinges) hinges->work();
     if (pairs) pairs->work();
   };
   run_pair(lanes, rest, bending);
