@@ -302,6 +302,9 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
     // F = -dE/dx for the conservative terms
     membrane_->add_gradient(x, grad);
     gravity_->add_gradient(x, grad);
+    // The hinge angles next, so that the damping and contact forces below overlap the
+    // helper's element passes of bending.
+    if (hinges) hinges->work();
     std::vector<SelfContactKinematics> pairs;
     if (shared) {
       F_rest.setZero(x.size());
@@ -330,7 +333,6 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
       if (contact_force) contact_force->setZero(x.size());
       if (contact_force_by_obstacle) contact_force_by_obstacle->clear();
     }
-    if (hinges) hinges->work();
     if (shared) shared->work();
   };
   run_pair(lanes, rest, bending);
