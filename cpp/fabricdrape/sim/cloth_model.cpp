@@ -622,13 +622,15 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
   e.contact_J = obstacles.empty() ? 0.0 : barrier(obstacles).value(x, lanes);
   // The self-contact pairs shared by both threads once each is done with its own terms
   // (self_contact_work.hpp: the same sum as one pass).
+  // Without candidates given, a broad phase here (none at a non-finite x, whose barrier
+  // energy is +inf, as SelfContactBarrier::value(x) has it).
   SelfContactCandidates own;
-  if (self_contact_ && !sc) {
+  if (self_contact_ && !sc && x.allFinite()) {
     self_contact_->candidates(x, own);
     sc = &own;
   }
   std::optional<SelfContactWork> pairs;
-  if (self_contact_) pairs.emplace(*self_contact_, x, *sc, SelfContactWork::What::value);
+  if (self_contact_ && sc) pairs.emplace(*self_contact_, x, *sc, SelfContactWork::What::value);
   std::optional<BendingEnergy::Shared> hinges;  // as in forces()
   if (lanes) hinges.emplace(*bending_, x, false);
   const auto bending = [&] {
@@ -644,7 +646,8 @@ ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,
     if (pairs) pairs->work();
   };
   run_pair(lanes, rest, bending);
-  if (pairs) e.self_contact_J = pairs->value();
+  if (self_contact_)
+    e.self_contact_J = pairs ? pairs->value() : std::numeric_limits<double>::infinity();
   return e;
 }
 
