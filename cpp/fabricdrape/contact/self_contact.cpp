@@ -374,6 +374,19 @@ void SelfContactBarrier::pair_gradients(const Eigen::Ref<const Eigen::VectorXd>&
       first, last);
 }
 
+void SelfContactBarrier::pair_hessians(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                       const SelfContactCandidates& c, size_t first,
+                                       size_t last, bool project_psd, Triplets& hess) const {
+  check_size(x);
+  for_each_active(
+      x, c, false, true, true,
+      [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d& H0) {
+        const int nodes[4] = {p.nodes[0], p.nodes[1], p.nodes[2], p.nodes[3]};
+        append_node_blocks<4>(project_psd ? fabricdrape::project_psd<12>(H0) : H0, nodes, hess);
+      },
+      first, last);
+}
+
 void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x, Triplets& hess,
                                      bool project_psd) const {
   SelfContactCandidates c;

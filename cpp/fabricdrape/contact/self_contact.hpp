@@ -215,6 +215,11 @@ class SelfContactBarrier : public EnergyTerm {
   void pair_gradients(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
                       size_t first, size_t last, std::vector<SelfContactPairGradient>& out) const;
 
+  /// Their Hessian blocks, appended to `hess` in that order (each pair's as add_hessian()
+  /// appends it; PSD-projected with `project_psd`). add_hessian() appends exactly these.
+  void pair_hessians(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactCandidates& c,
+                     size_t first, size_t last, bool project_psd, Triplets& hess) const;
+
   /// Broad phase at x (3 #V, m; must be finite, else InvalidInput naming the first bad entry),
   /// boxes inflated by an extra `extra_margin_m` / 2. `lanes`: with a helper thread, the
   /// edge-edge broad phase runs on it beside the point-triangle one (same result).

@@ -2,6 +2,14 @@
 
 #include <algorithm>
 #include <limits>
+#include <thread>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#define FABRICDRAPE_SELF_CONTACT_PAUSE() _mm_pause()
+#else
+#define FABRICDRAPE_SELF_CONTACT_PAUSE() ((void)0)
+#endif
 
 #include "fabricdrape/common/error.hpp"
 
@@ -9,8 +17,8 @@ namespace fabricdrape {
 
 SelfContactWork::SelfContactWork(const SelfContactBarrier& barrier,
                                  const Eigen::Ref<const Eigen::VectorXd>& x,
-                                 const SelfContactCandidates& c, What what)
-    : barrier_(barrier), x_(x), c_(c), what_(what) {
+                                 const SelfContactCandidates& c, What what, bool project_psd)
+    : barrier_(barrier), x_(x), c_(c), what_(what), project_psd_(project_psd) {
   const size_t n = c.point_triangle.size() + c.edge_edge.size();
   chunks_.resize((n + kSelfContactChunkPairs - 1) / kSelfContactChunkPairs);
 }
@@ -25,15 +33,30 @@ void SelfContactWork::work() {
     try {
       if (what_ == What::value)
         ch.admissible = barrier_.pair_values(x_, c_, first, last, ch.values);
-      else
+      else if (what_ == What::gradient)
         barrier_.pair_gradients(x_, c_, first, last, ch.gradients);
+      else
+        barrier_.pair_hessians(x_, c_, first, last, project_psd_, ch.hessian);
     } catch (...) {
       ch.error = std::current_exception();
     }
+    done_.fetch_add(1, std::memory_order_release);  // this chunk's results before the count
   }
 }
 
-double SelfContactWork::value() const {
+void SelfContactWork::complete() {
+  work();
+  // Only chunks another thread has taken are missing, and it is evaluating them.
+  for (int spins = 0; done_.load(std::memory_order_acquire) < chunks_.size(); ++spins) {
+    if (spins < 4096)
+      FABRICDRAPE_SELF_CONTACT_PAUSE();
+    else
+      std::this_thread::yield();
+  }
+}
+
+double SelfContactWork::value() {
+  complete();
   if (!x_.allFinite()) return std::numeric_limits<double>::infinity();  // as the barrier's value()
   double E = 0.0;
   for (const Chunk& ch : chunks_) {
@@ -44,12 +67,25 @@ double SelfContactWork::value() const {
   return E;
 }
 
-void SelfContactWork::add_gradient(Eigen::Ref<Eigen::VectorXd> grad) const {
+void SelfContactWork::add_gradient(Eigen::Ref<Eigen::VectorXd> grad) {
+  complete();
   for (const Chunk& ch : chunks_)
     if (ch.error) std::rethrow_exception(ch.error);
   for (const Chunk& ch : chunks_)
     for (const SelfContactPairGradient& g : ch.gradients)
       for (int i = 0; i < 4; ++i) grad.segment<3>(3 * g.nodes[i]) += g.grad.segment<3>(3 * i);
+}
+
+void SelfContactWork::append_hessian(Triplets& out, double factor) {
+  complete();
+  size_t n = 0;
+  for (const Chunk& ch : chunks_) {
+    if (ch.error) std::rethrow_exception(ch.error);
+    n += ch.hessian.size();
+  }
+  out.reserve(out.size() + n);
+  for (const Chunk& ch : chunks_)
+    for (const auto& t : ch.hessian) out.emplace_back(t.row(), t.col(), factor * t.value());
 }
 
 }  // namespace fabricdrape

@@ -506,7 +506,8 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& v,
                            const std::vector<PosedObstacle>& obstacles, Triplets& K,
                            Triplets& C, JacobianKind kind,
-                           const SelfContactCandidates* sc, TaskPair* lanes) const {
+                           const SelfContactCandidates* sc, TaskPair* lanes,
+                           SelfContactWork* self_hessian) const {
   const bool newton = kind != JacobianKind::exact;
   const bool membrane_terms = kind != JacobianKind::newton_without_membrane;
   const bool psd = newton || options_.project_psd;
@@ -605,13 +606,21 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
       self_contact_->candidates(x, own);
       sc = &own;
     }
-    Triplets Hs;
-    std::vector<SelfContactKinematics> pairs;  // from the Hessian's pass, for the dissipation
     const bool damped = self_damping_->active();
-    self_contact_->add_hessian(x, *sc, Hs, psd, damped ? &pairs : nullptr);
-    for (const auto& t : Hs) K.emplace_back(t.row(), t.col(), -t.value());
-    if (damped) self_damping_->add_jacobian_v(v, pairs, C);
+    if (self_hessian && !damped) {
+      self_hessian->append_hessian(K, -1.0);
+    } else {
+      Triplets Hs;
+      std::vector<SelfContactKinematics> pairs;  // from the Hessian's pass, for the dissipation
+      self_contact_->add_hessian(x, *sc, Hs, psd, damped ? &pairs : nullptr);
+      for (const auto& t : Hs) K.emplace_back(t.row(), t.col(), -t.value());
+      if (damped) self_damping_->add_jacobian_v(v, pairs, C);
+    }
   }
+}
+
+bool ClothModel::self_contact_dissipation() const {
+  return self_damping_ && self_damping_->active();
 }
 
 ClothEnergies ClothModel::energies(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -34,6 +34,8 @@
 
 namespace fabricdrape {
 
+class SelfContactWork;
+
 /// Damping of the cloth (all documented defaults are physical orders of magnitude, not
 /// tuning for a scene).
 struct DampingParameters {
@@ -317,7 +319,14 @@ class ClothModel {
                  const std::vector<PosedObstacle>& obstacles, Triplets& K, Triplets& C,
                  JacobianKind kind = JacobianKind::exact,
                  const SelfContactCandidates* self_candidates = nullptr,
-                 TaskPair* lanes = nullptr) const;
+                 TaskPair* lanes = nullptr, SelfContactWork* self_hessian = nullptr) const;
+  /// `self_hessian` (optional; What::hessian at x over self_candidates, projected as `kind`
+  /// asks, only without self-contact dissipation): the self-contact pairs' Hessian from it,
+  /// which another thread may be helping to evaluate (ClothProblem: the helper, done with
+  /// the membrane's blocks); the same triplets as without it.
+  /// True when the self-contact pairs carry damping and friction (their dF/dv comes from
+  /// the Hessian's pass, so jacobians() evaluates that pass itself).
+  bool self_contact_dissipation() const;
 
   /// Potential energies by term, J. `self_candidates`: broad-phase candidates valid at x
   /// (as in forces()); nullptr runs the self-contact broad phase here.

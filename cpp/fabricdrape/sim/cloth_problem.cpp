@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <utility>
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/contact/self_contact_work.hpp"
 
 namespace fabricdrape {
 
@@ -200,6 +202,15 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
   pattern_.set_zero(K);
   pattern_.set_zero(C);
   const ClothModel& model = scene_.model();
+  // The self-contact pairs' Hessian shared out (self_contact_work.hpp): the helper joins it
+  // when done with the membrane's blocks, the caller when it reaches the pairs.
+  std::optional<SelfContactWork> self_hessian;
+  if (model.self_contact() && !model.self_contact_dissipation()) {
+    const SelfContactCandidateCache* cache = scene_.cloth().self_candidate_cache(work_);
+    if (cache)
+      self_hessian.emplace(*model.self_contact(), x, cache->candidates,
+                           SelfContactWork::What::hessian, true);
+  }
   const auto membrane = [&] {
     // The strain-rate damping enters through its velocity Jacobian only: its position
     // Jacobian Dx (the damping force's change with geometry at the current strain rates) is
@@ -209,9 +220,11 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
     // 1,840 steps, is within the spread of whole runs, docs/engine.md). The residual is exact
     // either way.
     membrane_assembly_.add(x, v, model.options().damping.membrane_beta_s, true, false, K, C);
+    if (self_hessian) self_hessian->work();
   };
   const auto others = [&] {
-    scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton_without_membrane);
+    scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton_without_membrane,
+                                  self_hessian ? &*self_hessian : nullptr);
     jacobian_contact_stiffness_ = contact_stiffness(work_);
   };
   run_pair(scene_.cloth().lanes(), others, membrane);

@@ -253,10 +253,10 @@ const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {
 }
 
 void ClothSubsystem::calc_jacobians(const SimTK::State& s, Triplets& K, Triplets& C,
-                                    JacobianKind kind) const {
+                                    JacobianKind kind, SelfContactWork* self_hessian) const {
   const ClothGuts& g = cloth_guts(*this);
   model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C, kind, g.self_candidates(s),
-                    g.lanes());
+                    g.lanes(), self_hessian);
 }
 
 void ClothSubsystem::set_threads(int threads) {

@@ -73,7 +73,8 @@ class ClothSubsystem : public SimTK::ForceSubsystem {
   /// K = dF/dx, C = dF/dv as triplets (ClothModel::jacobians, exact or the Newton
   /// approximation); `state` at Velocity.
   void calc_jacobians(const SimTK::State& state, Triplets& K, Triplets& C,
-                      JacobianKind kind = JacobianKind::exact) const;
+                      JacobianKind kind = JacobianKind::exact,
+                      SelfContactWork* self_hessian = nullptr) const;
   /// Contact + friction force the cloth exerts on each obstacle: (force N, moment N*m about
   /// the body origin), world frame; `state` at Velocity. Index as obstacles().
   std::vector<SimTK::SpatialVec> obstacle_reactions(const SimTK::State& state) const;

@@ -1,7 +1,8 @@
-// SelfContactWork against SelfContactBarrier's own value and gradient, bit for bit, with
-// one thread and with two (each taking chunks from the counter), on a crumpled two-layer
-// cloth with thousands of candidates; and an inadmissible state (value +inf, the same
-// error as add_gradient).
+// SelfContactWork against SelfContactBarrier's own value, gradient and Hessian, bit for
+// bit, with one thread and with two (each taking chunks from the counter, the results read
+// from inside a task while the other may still be evaluating), on two sheets with tens of
+// thousands of candidates; and an inadmissible state (value +inf, the same error as
+// add_gradient).
 #include "fabricdrape/contact/self_contact_work.hpp"
 
 #include <gtest/gtest.h>
@@ -45,7 +46,7 @@ Case crumpled_case(double separation_m) {
 
 }  // namespace
 
-TEST(SelfContactWork, ValueAndGradientEqualOnePassWithOneThreadOrTwo) {
+TEST(SelfContactWork, ValueGradientAndHessianEqualOnePassWithOneThreadOrTwo) {
   const SelfContactParameters P;
   Case k = crumpled_case(P.thickness_m + 0.8e-3);
   const SelfContactBarrier B(k.c.mesh, k.c.mass);
@@ -77,6 +78,24 @@ TEST(SelfContactWork, ValueAndGradientEqualOnePassWithOneThreadOrTwo) {
     Eigen::VectorXd gw = g;
     d.add_gradient(gw);
     EXPECT_TRUE((gw.array() == g_ref.array()).all());
+  }
+  // The Hessian's triplets, PSD-projected, in the same order; factor -1 as K = -H.
+  Triplets h_ref;
+  B.add_hessian(k.c.x, k.cand, h_ref, true);
+  for (int threads = 1; threads <= 2; ++threads) {
+    SCOPED_TRACE(threads);
+    SelfContactWork h(B, k.c.x, k.cand, SelfContactWork::What::hessian, true);
+    Triplets got = {Eigen::Triplet<double>(0, 0, 7.0)};  // appended to, not replaced
+    if (threads == 1)
+      h.append_hessian(got, -1.0);
+    else  // the caller reads the result inside its task, while the helper may still work
+      two.run([&] { h.append_hessian(got, -1.0); }, [&] { h.work(); });
+    ASSERT_EQ(got.size(), h_ref.size() + 1);
+    for (size_t i = 0; i < h_ref.size(); ++i) {
+      ASSERT_EQ(got[i + 1].row(), h_ref[i].row());
+      ASSERT_EQ(got[i + 1].col(), h_ref[i].col());
+      ASSERT_EQ(got[i + 1].value(), -h_ref[i].value());
+    }
   }
 }
 
