@@ -61,14 +61,17 @@ void TaskPair::post(void (*call)(void*), void* arg) {
   if (sleeping_.load()) cv_.notify_one();
 }
 
+void spin_pause(int spins) {
+  if (spins < 4096)
+    FABRICDRAPE_PAUSE();
+  else
+    std::this_thread::yield();
+}
+
 std::exception_ptr TaskPair::wait() {
   const unsigned target = posted_.load(std::memory_order_relaxed);
-  for (int spins = 0; done_.load(std::memory_order_acquire) != target; ++spins) {
-    if (spins < 4096)
-      FABRICDRAPE_PAUSE();
-    else
-      std::this_thread::yield();  // the helper was descheduled: let it run
-  }
+  for (int spins = 0; done_.load(std::memory_order_acquire) != target; ++spins)
+    spin_pause(spins);  // after 4096 pauses the helper was descheduled: let it run
   return error_;
 }
 
@@ -79,12 +82,7 @@ void PairBarrier::arrive_and_wait() {
     phase_.store(phase + 1, std::memory_order_release);
     return;
   }
-  for (int spins = 0; phase_.load(std::memory_order_acquire) == phase; ++spins) {
-    if (spins < 4096)
-      FABRICDRAPE_PAUSE();
-    else
-      std::this_thread::yield();
-  }
+  for (int spins = 0; phase_.load(std::memory_order_acquire) == phase; ++spins) spin_pause(spins);
 }
 
 void TaskPair::helper_loop() {

@@ -105,6 +105,11 @@ class FABRICDRAPE_COMMON_API TaskPair {
   std::thread helper_;
 };
 
+/// One round of a spin wait (`spins` counts the rounds of this wait from 0): a pause
+/// instruction for the first 4096 rounds, then a yield (the thread waited for may have been
+/// descheduled). For waits of microseconds, where sleeping would cost far more.
+FABRICDRAPE_COMMON_API void spin_pause(int spins);
+
 /// A barrier for the two tasks of one TaskPair::run_together: each arrive_and_wait() returns
 /// once both tasks have called it (again and again, one phase per pair of calls). Writes
 /// made before a task's call are visible to the other after its own call. Spins (then

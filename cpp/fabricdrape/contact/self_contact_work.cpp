@@ -2,16 +2,9 @@
 
 #include <algorithm>
 #include <limits>
-#include <thread>
-
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#define FABRICDRAPE_SELF_CONTACT_PAUSE() _mm_pause()
-#else
-#define FABRICDRAPE_SELF_CONTACT_PAUSE() ((void)0)
-#endif
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/common/task_pair.hpp"
 
 namespace fabricdrape {
 
@@ -47,12 +40,8 @@ void SelfContactWork::work() {
 void SelfContactWork::complete() {
   work();
   // Only chunks another thread has taken are missing, and it is evaluating them.
-  for (int spins = 0; done_.load(std::memory_order_acquire) < chunks_.size(); ++spins) {
-    if (spins < 4096)
-      FABRICDRAPE_SELF_CONTACT_PAUSE();
-    else
-      std::this_thread::yield();
-  }
+  for (int spins = 0; done_.load(std::memory_order_acquire) < chunks_.size(); ++spins)
+    spin_pause(spins);
 }
 
 double SelfContactWork::value() {

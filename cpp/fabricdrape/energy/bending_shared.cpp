@@ -2,16 +2,10 @@
 
 #include <algorithm>
 #include <string>
-#include <thread>
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/common/task_pair.hpp"
 
-#if defined(__x86_64__) || defined(__i386__)
-#include <immintrin.h>
-#define FABRICDRAPE_BENDING_PAUSE() _mm_pause()
-#else
-#define FABRICDRAPE_BENDING_PAUSE() ((void)0)
-#endif
 
 namespace fabricdrape {
 
@@ -41,12 +35,8 @@ void BendingEnergy::Shared::work() {
 void BendingEnergy::Shared::wait_and_rethrow() {
   // Only chunks another thread has taken are missing (this one drained the counter), and
   // that thread is evaluating them: a short wait.
-  for (int spins = 0; done_.load(std::memory_order_acquire) < chunks_; ++spins) {
-    if (spins < 4096)
-      FABRICDRAPE_BENDING_PAUSE();
-    else
-      std::this_thread::yield();
-  }
+  for (int spins = 0; done_.load(std::memory_order_acquire) < chunks_; ++spins)
+    spin_pause(spins);
   for (const std::exception_ptr& e : errors_)
     if (e) std::rethrow_exception(e);  // the first in hinge order, as eval_hinges throws it
 }
