@@ -4,22 +4,24 @@
 #include <limits>
 
 #include "fabricdrape/common/error.hpp"
-#include "fabricdrape/common/task_pair.hpp"
 
 namespace fabricdrape {
 
 SelfContactWork::SelfContactWork(const SelfContactBarrier& barrier,
                                  const Eigen::Ref<const Eigen::VectorXd>& x,
                                  const SelfContactCandidates& c, What what, bool project_psd)
-    : barrier_(barrier), x_(x), c_(c), what_(what), project_psd_(project_psd) {
-  const size_t n = c.point_triangle.size() + c.edge_edge.size();
-  chunks_.resize((n + kSelfContactChunkPairs - 1) / kSelfContactChunkPairs);
-}
+    : barrier_(barrier),
+      x_(x),
+      c_(c),
+      what_(what),
+      project_psd_(project_psd),
+      chunks_((c.point_triangle.size() + c.edge_edge.size() + kSelfContactChunkPairs - 1) /
+              kSelfContactChunkPairs),
+      counter_(chunks_.size()) {}
 
 void SelfContactWork::work() {
   const size_t n = c_.point_triangle.size() + c_.edge_edge.size();
-  for (size_t k = next_.fetch_add(1, std::memory_order_relaxed); k < chunks_.size();
-       k = next_.fetch_add(1, std::memory_order_relaxed)) {
+  counter_.take_all([&](size_t k) {
     Chunk& ch = chunks_[k];
     const size_t first = k * kSelfContactChunkPairs;
     const size_t last = std::min(n, first + kSelfContactChunkPairs);
@@ -33,15 +35,12 @@ void SelfContactWork::work() {
     } catch (...) {
       ch.error = std::current_exception();
     }
-    done_.fetch_add(1, std::memory_order_release);  // this chunk's results before the count
-  }
+  });
 }
 
 void SelfContactWork::complete() {
   work();
-  // Only chunks another thread has taken are missing, and it is evaluating them.
-  for (int spins = 0; done_.load(std::memory_order_acquire) < chunks_.size(); ++spins)
-    spin_pause(spins);
+  counter_.wait_all();
 }
 
 double SelfContactWork::value() {

@@ -14,11 +14,11 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <atomic>
 #include <cstddef>
 #include <exception>
 #include <vector>
 
+#include "fabricdrape/common/chunk_counter.hpp"
 #include "fabricdrape/contact/self_contact.hpp"
 
 namespace fabricdrape {
@@ -71,7 +71,7 @@ class SelfContactWork {
   What what_;
   bool project_psd_;
   std::vector<Chunk> chunks_;
-  std::atomic<size_t> next_{0}, done_{0};
+  ChunkCounter counter_;
 };
 
 }  // namespace fabricdrape

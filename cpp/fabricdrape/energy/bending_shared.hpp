@@ -12,11 +12,11 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <atomic>
 #include <cstddef>
 #include <exception>
 #include <vector>
 
+#include "fabricdrape/common/chunk_counter.hpp"
 #include "fabricdrape/energy/bending.hpp"
 
 namespace fabricdrape {
@@ -42,15 +42,15 @@ class BendingEnergy::Shared {
   void finish_gradient(Eigen::Ref<Eigen::VectorXd> grad);
 
  private:
+  // work(), then waits for every chunk and rethrows the first chunk's error.
   void wait_and_rethrow();
 
   const BendingEnergy& energy_;
   Eigen::Ref<const Eigen::VectorXd> x_;
   bool gradient_;
+  ChunkCounter counter_;
   HingeValues hs_;
-  size_t chunks_ = 0;
   std::vector<std::exception_ptr> errors_;  // per chunk
-  std::atomic<size_t> next_{0}, done_{0};
 };
 
 }  // namespace fabricdrape
