@@ -178,7 +178,6 @@ void SelfContactBarrier::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
       });
 }
 
-
 template <class Fn>
 bool SelfContactBarrier::for_each_active(const Eigen::Ref<const Eigen::VectorXd>& x,
                                          const SelfContactCandidates& c, bool want_grad,
@@ -349,6 +348,12 @@ void SelfContactBarrier::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x
                   });
 }
 
+void SelfContactBarrier::append_pair_hessian(const SelfContactPair& p, const Matrix12d& H,
+                                             bool project_psd, Triplets& hess) {
+  const int nodes[4] = {p.nodes[0], p.nodes[1], p.nodes[2], p.nodes[3]};
+  append_node_blocks<4>(project_psd ? fabricdrape::project_psd<12>(H) : H, nodes, hess);
+}
+
 bool SelfContactBarrier::pair_values(const Eigen::Ref<const Eigen::VectorXd>& x,
                                      const SelfContactCandidates& c, size_t first, size_t last,
                                      std::vector<double>& out) const {
@@ -381,8 +386,7 @@ void SelfContactBarrier::pair_hessians(const Eigen::Ref<const Eigen::VectorXd>& 
   for_each_active(
       x, c, false, true, true,
       [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d& H0) {
-        const int nodes[4] = {p.nodes[0], p.nodes[1], p.nodes[2], p.nodes[3]};
-        append_node_blocks<4>(project_psd ? fabricdrape::project_psd<12>(H0) : H0, nodes, hess);
+        append_pair_hessian(p, H0, project_psd, hess);
       },
       first, last);
 }
@@ -404,8 +408,7 @@ void SelfContactBarrier::add_hessian(const Eigen::Ref<const Eigen::VectorXd>& x,
   for_each_active(
       x, c, false, true, true,
       [&](const SelfContactPair& p, double, const Vector12d&, const Matrix12d& H0) {
-        const int nodes[4] = {p.nodes[0], p.nodes[1], p.nodes[2], p.nodes[3]};
-        append_node_blocks<4>(project_psd ? fabricdrape::project_psd<12>(H0) : H0, nodes, hess);
+        append_pair_hessian(p, H0, project_psd, hess);
         if (kinematics && pair_kinematics(x, p, k)) kinematics->push_back(k);
       });
 }

@@ -257,6 +257,9 @@ class SelfContactBarrier : public EnergyTerm {
   // Calls f(pair, energy, grad12, hess12) for every active pair of `c` (grad/hess filled
   // when requested). At an inadmissible pair: throws SimulationError if `throw_on_bad`,
   // else returns false at once.
+  // One pair's 12 x 12 Hessian H as node blocks (PSD-projected with `project_psd`).
+  static void append_pair_hessian(const SelfContactPair& p, const Eigen::Matrix<double, 12, 12>& H,
+                                  bool project_psd, Triplets& hess);
   // The kinematics of one active pair into k; false (k unusable) at a zero distance.
   bool pair_kinematics(const Eigen::Ref<const Eigen::VectorXd>& x, const SelfContactPair& p,
                        SelfContactKinematics& k) const;
