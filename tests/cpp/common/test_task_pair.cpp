@@ -111,23 +111,18 @@ TEST(TaskPair, RunTogetherRunsTasksSideBySideOrNotAtAll) {
   PairBarrier barrier;
   std::vector<int> seen_here, seen_there;
   int shared = 0;
-  const bool ran = two.run_together(
-      [&] {
-        for (int i = 0; i < 1000; ++i) {
-          if (i % 2 == 0) shared = i;
-          barrier.arrive_and_wait();
-          seen_here.push_back(shared);
-          barrier.arrive_and_wait();
-        }
-      },
-      [&] {
-        for (int i = 0; i < 1000; ++i) {
-          if (i % 2 == 1) shared = i;
-          barrier.arrive_and_wait();
-          seen_there.push_back(shared);
-          barrier.arrive_and_wait();
-        }
-      });
+  // Task `parity` writes the counter in the phases of its parity, both read it in every one.
+  const auto task = [&](int parity, std::vector<int>* seen) {
+    return [&, parity, seen] {
+      for (int i = 0; i < 1000; ++i) {
+        if (i % 2 == parity) shared = i;
+        barrier.arrive_and_wait();
+        seen->push_back(shared);
+        barrier.arrive_and_wait();
+      }
+    };
+  };
+  const bool ran = two.run_together(task(0, &seen_here), task(1, &seen_there));
   ASSERT_TRUE(ran);
   ASSERT_EQ(seen_here.size(), 1000u);
   for (int i = 0; i < 1000; ++i) {
