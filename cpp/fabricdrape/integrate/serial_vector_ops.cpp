@@ -251,21 +251,29 @@ realtype op_min_quotient(N_Vector num, N_Vector denom) {
   }
   return m;
 }
-int op_linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
-  if (nvec < 1) return -1;
-  std::vector<const double*> xs(static_cast<size_t>(nvec));  // CVODE: q + 1 <= 6 vectors
-  for (int k = 0; k < nvec; ++k) xs[k] = data(X[k]);
-  vector_linear_combination(nvec, c, xs.data(), data(z), length(z));
+// Calls f with the data arrays of V[0 .. n) (n >= 1), gathered on the stack for up to 16
+// vectors (CVODE passes at most q + 1 <= 6), so the fused operations allocate nothing.
+template <class Ptr, class F>
+int with_arrays(int n, N_Vector* V, F&& f) {
+  if (n < 1) return -1;
+  Ptr small[16];
+  std::vector<Ptr> big(n > 16 ? static_cast<size_t>(n) : 0);
+  Ptr* p = n > 16 ? big.data() : small;
+  for (int k = 0; k < n; ++k) p[k] = data(V[k]);
+  f(p);
   return 0;
 }
+int op_linear_combination(int nvec, realtype* c, N_Vector* X, N_Vector z) {
+  return with_arrays<const double*>(nvec, X, [&](const double* const* xs) {
+    vector_linear_combination(nvec, c, xs, data(z), length(z));
+  });
+}
 int op_scale_add_multi(int nvec, realtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  if (nvec < 1) return -1;
-  for (int k = 0; k < nvec; ++k) {
-    const double* y = data(Y[k]);
-    double* z = data(Z[k]);
-    vector_scale_add_multi(1, a + k, data(x), &y, &z, length(x));
-  }
-  return 0;
+  return with_arrays<const double*>(nvec, Y, [&](const double* const* ys) {
+    with_arrays<double*>(nvec, Z, [&](double* const* zs) {
+      vector_scale_add_multi(nvec, a, data(x), ys, zs, length(x));
+    });
+  });
 }
 
 }  // namespace
