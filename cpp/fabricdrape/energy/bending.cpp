@@ -569,12 +569,16 @@ double BendingEnergy::value_from_hinges(const HingeValues& hs) const {
 void BendingEnergy::add_gradient(const Eigen::Ref<const Eigen::VectorXd>& x,
                                  Eigen::Ref<Eigen::VectorXd> grad) const {
   check_x(x);
-  if (grad.size() != x.size())
-    throw InvalidInput("bending energy", {Violation{"grad", std::to_string(grad.size()) + " entries",
-                                                    "must match x (" + std::to_string(x.size()) + ")"}});
+  check_grad(grad);
   HingeValues hs;
   eval_hinges(x.data(), true, hs);
   add_gradient_from_hinges(hs, grad);
+}
+
+void BendingEnergy::check_grad(const Eigen::Ref<const Eigen::VectorXd>& grad) const {
+  if (grad.size() != 3 * static_cast<Eigen::Index>(num_nodes_))
+    throw InvalidInput("bending energy", {Violation{"grad", std::to_string(grad.size()) + " entries",
+                                                    "must match x (" + std::to_string(3 * num_nodes_) + ")"}});
 }
 
 void BendingEnergy::add_gradient_from_hinges(const HingeValues& hs,

@@ -153,6 +153,8 @@ class BendingEnergy : public EnergyTerm {
   // m_e = dE/dpsi_e summed over the elements, #hinges.
   double moments(const HingeValues& hs, std::vector<double>& m) const;
   void check_x(const Eigen::Ref<const Eigen::VectorXd>& x) const;
+  // InvalidInput unless grad has 3 #V entries (check_x has checked x has them).
+  void check_grad(const Eigen::Ref<const Eigen::VectorXd>& grad) const;
 
   int num_nodes_;
   std::vector<Hinge> hinges_;  // indexed by mesh edge; boundary edges have node[0] = -1

@@ -1,9 +1,6 @@
 #include "fabricdrape/energy/bending_shared.hpp"
 
 #include <algorithm>
-#include <string>
-
-#include "fabricdrape/common/error.hpp"
 
 namespace fabricdrape {
 
@@ -44,9 +41,7 @@ double BendingEnergy::Shared::finish_value() {
 
 void BendingEnergy::Shared::finish_gradient(Eigen::Ref<Eigen::VectorXd> grad) {
   wait_and_rethrow();
-  if (grad.size() != x_.size())
-    throw InvalidInput("bending energy", {Violation{"grad", std::to_string(grad.size()) + " entries",
-                                                    "must match x (" + std::to_string(x_.size()) + ")"}});
+  energy_.check_grad(grad);
   energy_.add_gradient_from_hinges(hs_, grad);
 }
 
