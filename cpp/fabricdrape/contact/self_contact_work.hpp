@@ -38,6 +38,9 @@ class SelfContactWork {
   SelfContactWork(const SelfContactWork&) = delete;
   SelfContactWork& operator=(const SelfContactWork&) = delete;
 
+  /// The candidates it evaluates (as given).
+  const SelfContactCandidates& candidates() const { return c_; }
+
   /// Evaluates chunks until none is left. Any number of threads may call it at once; it
   /// never throws (an error is kept with its chunk for the results below).
   void work();

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/contact/self_contact_work.hpp"
 
 namespace fabricdrape {
 namespace {
@@ -255,8 +256,12 @@ const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {
 void ClothSubsystem::calc_jacobians(const SimTK::State& s, Triplets& K, Triplets& C,
                                     JacobianKind kind, SelfContactWork* self_hessian) const {
   const ClothGuts& g = cloth_guts(*this);
-  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C, kind, g.self_candidates(s),
-                    g.lanes(), self_hessian);
+  // With `self_hessian`, its candidates (made valid at s by the caller, and read by the
+  // helper thread meanwhile): the list is neither checked nor touched again here.
+  const SelfContactCandidates* sc =
+      self_hessian ? &self_hessian->candidates() : g.self_candidates(s);
+  model().jacobians(g.x(s), g.v(s), posed_obstacles(s), K, C, kind, sc, g.lanes(),
+                    self_hessian);
 }
 
 void ClothSubsystem::set_threads(int threads) {

@@ -71,7 +71,8 @@ class ClothSubsystem : public SimTK::ForceSubsystem {
   /// Total force on the nodes (3 #V, N); `state` realized to Dynamics.
   const Eigen::VectorXd& forces(const SimTK::State& state) const;
   /// K = dF/dx, C = dF/dv as triplets (ClothModel::jacobians, exact or the Newton
-  /// approximation); `state` at Velocity.
+  /// approximation); `state` at Velocity. `self_hessian`: as ClothModel::jacobians, made
+  /// over self_candidate_cache(state)'s candidates, which are then used as they are.
   void calc_jacobians(const SimTK::State& state, Triplets& K, Triplets& C,
                       JacobianKind kind = JacobianKind::exact,
                       SelfContactWork* self_hessian = nullptr) const;
