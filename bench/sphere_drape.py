@@ -36,7 +36,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
 
 from fabricdrape import _core, fabrics, obstacles  # noqa: E402
-from fabricdrape.drape import DrapeScene, EngineOptions, Run  # noqa: E402
+from fabricdrape.drape import DrapeScene, EngineOptions, Run, free_tick  # noqa: E402
 from fabricdrape.errors import SimulationError  # noqa: E402
 
 
@@ -49,10 +49,8 @@ def scene(nodes: int, size: float = 1.0, radius: float = 0.125) -> DrapeScene:
 
 def drape(nodes: int, t_end: float, **opt) -> Run:
     r = Run(scene(nodes), EngineOptions(**opt))
-    t = 0.0
-    while t < t_end - 1e-12:
-        t = min(t + 0.02, t_end)
-        r.advance_to(t)
+    while r.time_s < t_end:  # free 0.02 s progress ticks, t_end exact: as fabricdrape.run
+        r.advance_to(free_tick(r.time_s, 0.02, t_end), t_end)
     return r
 
 

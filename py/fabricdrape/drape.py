@@ -136,6 +136,12 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
     return d
 
 
+def free_tick(reached_s: float, chunk_s: float, end_s: float) -> float:
+    """The next free progress tick (s) after the time reached (s): the first multiple of
+    ``chunk_s`` (s, > 0) past it, at most ``end_s`` (s), for ``Run.advance_to(tick, end_s)``."""
+    return min((math.floor(reached_s / chunk_s + 1e-9) + 1) * chunk_s, end_s)
+
+
 def _moves(o) -> bool:
     """A moving obstacle: a constant velocity, or a posable body with a motion."""
     return bool(o.moving) if hasattr(o, "moving") else any(o.velocity_m_s)
@@ -349,16 +355,28 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
     frame_times = [time_s * (k + 1) / frames for k in range(frames)] if frames else []
     frame_V = [r.V.copy()] if frames else []
     bar = SimTimeBar(limit, scene.name) if progress else None
+    # A progress tick stops the integrator exactly (CVODE shortens the step that would cross
+    # it) only where that matters: with frames (each frame is the state at its time) and
+    # with a moving obstacle (the patch riding a moving arm, tests/python/test_posable.py,
+    # fell off with free ticks: the prescribed motion's breakpoints probably need exact
+    # stops). Otherwise a tick is free (Run.advance_to with stop_s: no step is shortened, a
+    # phase still ends exactly at time_s or at the limit). On Example 1 (50 x 50, 2 s, six
+    # sphere radii from 0.1248 to 0.1252 m, 2026-12-22) free 0.02 s ticks took 9,535 steps,
+    # 18,466 force evaluations and 7,230 factorisations in all against 9,960, 19,774 and
+    # 7,993 with exact stops (every run fewer factorisations: 1,158-1,269 against
+    # 1,297-1,388); with exact stops 31 of the 100 ticks were reached through a sliver of a
+    # step (down to 1e-5 s), after which CVODE regrows the step at most 10-fold per step.
+    free_ticks = frames == 0 and not any(_moves(o) for o in scene.obstacles)
     t = 0.0
     try:
         while True:
-            # Every tick is an exact stop. Free ticks (stop_s) gained nothing on Example 1
-            # (3,308 steps against 2,540: the drape is chaotic, the schedule mostly picks the
-            # trajectory), and the patch riding a moving arm (tests/python/test_posable.py)
-            # fell off with them (the prescribed motion's breakpoints probably need exact
-            # stops), so they are not used here.
-            t = min(t + chunk, limit)
-            r.advance_to(t)
+            if free_ticks:
+                phase_end = time_s if r.time_s < time_s else limit
+                r.advance_to(free_tick(r.time_s, chunk, phase_end), phase_end)
+                t = r.time_s
+            else:
+                t = min(t + chunk, limit)
+                r.advance_to(t)
             while frame_times and frame_times[0] <= t + 1e-12:
                 frame_times.pop(0)
                 frame_V.append(r.V.copy())

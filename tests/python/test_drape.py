@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from fabricdrape import _core, fabrics, obstacles
-from fabricdrape.drape import DrapeScene, EngineOptions, Run, run
+from fabricdrape.drape import DrapeScene, EngineOptions, Run, free_tick, run
 from fabricdrape.errors import InvalidInputError
 
 
@@ -29,6 +29,17 @@ def test_to_rest_settles_and_the_sphere_carries_the_weight():
     Fc = np.asarray(model.contact_forces(x, np.zeros_like(x), posed)).reshape(-1, 3)
     weight = float(np.sum(model.masses_kg)) * 9.80665
     assert abs(Fc[:, 1].sum() - weight) <= 0.01 * weight, (Fc[:, 1].sum(), weight)
+
+
+def test_free_ticks_stay_on_their_grid_past_the_time_reached_and_end_on_the_end():
+    assert free_tick(0.0, 0.02, 2.0) == 0.02
+    assert abs(free_tick(0.485, 0.02, 2.0) - 0.5) < 1e-12
+    assert abs(free_tick(24 * 0.02, 0.02, 2.0) - 0.5) < 1e-12  # on a tick: the next one
+    assert free_tick(1.995, 0.02, 2.0) == 2.0
+    for reached in np.linspace(0.0, 1.0, 997):
+        t = free_tick(reached, 0.02, 5.0)
+        assert reached < t <= reached + 0.02 + 1e-12
+        assert abs(t / 0.02 - round(t / 0.02)) < 1e-9
 
 
 def test_to_rest_with_a_moving_obstacle_is_refused_before_any_time_is_spent():
