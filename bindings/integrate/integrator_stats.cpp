@@ -24,6 +24,8 @@ void define_integrator_stats(py::module_& m) {
                     &IntegratorStats::nonlinear_convergence_failures)
       .def_readonly("error_test_failures", &IntegratorStats::error_test_failures)
       .def_readonly("inadmissible_iterates", &IntegratorStats::inadmissible_iterates)
+      .def_readonly("inadmissible_predictors", &IntegratorStats::inadmissible_predictors)
+      .def_readonly("newton_divergences", &IntegratorStats::newton_divergences)
       .def_readonly("newton_restarts", &IntegratorStats::newton_restarts)
       .def_readonly("newton_backtracks", &IntegratorStats::newton_backtracks)
       .def_readonly("jacobians_at_accepted_state", &IntegratorStats::jacobians_at_accepted_state)

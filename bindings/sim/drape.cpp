@@ -49,6 +49,7 @@ void define_drape(py::module_& m) {
                      &CvodeOptions::nonlinear_convergence_coefficient)
       .def_readwrite("convergence_failure_step_factor",
                      &CvodeOptions::convergence_failure_step_factor)
+      .def_readwrite("divergence_step_factor", &CvodeOptions::divergence_step_factor)
       .def_readwrite("error_norm", &CvodeOptions::error_norm,
                      "norm of the error and Newton tests: rms (CVODE's), per_node (largest RMS "
                      "of a node's position or velocity triple) or blended (max(rms, per_node / "

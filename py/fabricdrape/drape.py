@@ -181,6 +181,7 @@ class Run:
                        "error_test_failures": 0, "inadmissible_trial_states": 0,
                        "ccd_refusals": 0, "energy_refusals": 0,
                        "newton_restarts": 0, "newton_backtracks": 0,
+                       "inadmissible_predictors": 0, "newton_divergences": 0,
                        "time_in_forces_s": 0.0, "time_in_jacobians_s": 0.0,
                        "time_in_factorization_s": 0.0, "time_in_solves_s": 0.0}
 
@@ -280,6 +281,8 @@ class Run:
             "energy_refusals": self.drape.energy_refusals,
             "newton_restarts": st.newton_restarts,
             "newton_backtracks": st.newton_backtracks,
+            "inadmissible_predictors": st.inadmissible_predictors,
+            "newton_divergences": st.newton_divergences,
             "time_in_forces_s": st.forces_time_s,
             "time_in_jacobians_s": st.jacobians_time_s,
             "time_in_factorization_s": st.factorization_time_s,
@@ -359,8 +362,12 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
     # it) only where that matters: with frames (each frame is the state at its time) and
     # with a moving obstacle (the patch riding a moving arm, tests/python/test_posable.py,
     # fell off with free ticks: the prescribed motion's breakpoints probably need exact
-    # stops). Otherwise a tick is free (Run.advance_to with stop_s: no step is shortened, a
-    # phase still ends exactly at time_s or at the limit). On Example 1 (50 x 50, 2 s, six
+    # stops), and in a to-rest run's settling phase (the default shawl, test_shawl.py, with
+    # free ticks there too, 2026-12-22: not at rest at its 20 s limit, 34,970 steps, RMS
+    # speed 0.87 mm/s; with exact ticks at rest at 3.5 s on 2026-12-18; an exact tick also
+    # bounds the step by 0.02 s).
+    # Otherwise, up to time_s, a tick is free (Run.advance_to with stop_s: no step is
+    # shortened, the phase still ends exactly at time_s). On Example 1 (50 x 50, 2 s, six
     # sphere radii from 0.1248 to 0.1252 m, 2026-12-22) free 0.02 s ticks took 9,535 steps,
     # 18,466 force evaluations and 7,230 factorisations in all against 9,960, 19,774 and
     # 7,993 with exact stops (every run fewer factorisations: 1,158-1,269 against
@@ -370,9 +377,8 @@ def run(scene: DrapeScene, *, time_s: float, to_rest: bool = False, rest_limit_s
     t = 0.0
     try:
         while True:
-            if free_ticks:
-                phase_end = time_s if r.time_s < time_s else limit
-                r.advance_to(free_tick(r.time_s, chunk, phase_end), phase_end)
+            if free_ticks and r.time_s < time_s:
+                r.advance_to(free_tick(r.time_s, chunk, time_s), time_s)
                 t = r.time_s
             else:
                 t = min(t + chunk, limit)

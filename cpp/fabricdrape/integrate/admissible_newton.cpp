@@ -12,6 +12,7 @@ struct Content {
   SUNNonlinearSolver inner = nullptr;
   AdmissibleFn admissible;
   LastAcceptedFn last_accepted;
+  FailureFn on_failure;
   N_Vector y_trial = nullptr;  // y_pred + ycor, the iterate being checked
   N_Vector ycor_ok = nullptr;  // the last correction at which the system could be evaluated
   long refusals = 0;
@@ -25,6 +26,9 @@ struct Content {
   void* cvode_mem = nullptr;
   N_Vector y0 = nullptr;       // the predictor of the solve in progress
   bool have_ok = false;        // ycor_ok holds an evaluable correction of this attempt
+  // The cause of the last evaluation failure of this attempt, if any.
+  bool failed_eval = false;
+  NewtonFailure eval_failure = NewtonFailure::diverged;
 };
 
 /// Halvings of a Newton update that left the admissible set, before the failure is passed on.
@@ -52,7 +56,8 @@ int setup(SUNNonlinearSolver s, N_Vector y, void* mem) { return SUNNonlinSolSetu
 int sys_wrap(N_Vector ycor, N_Vector res, void* mem) {
   Content& c = *static_cast<Content*>(mem);
   int flag = c.sys(ycor, res, c.cvode_mem);
-  if (flag > 0 && N_VMaxNorm(ycor) == 0.0 && c.last_accepted) {
+  const bool at_predictor = flag > 0 && N_VMaxNorm(ycor) == 0.0;
+  if (at_predictor && c.last_accepted) {
     c.last_accepted(c.y_trial);
     N_VLinearSum(1.0, c.y_trial, -1.0, c.y0, ycor);
     ++c.restarts;
@@ -67,6 +72,10 @@ int sys_wrap(N_Vector ycor, N_Vector res, void* mem) {
   if (flag == 0) {
     N_VScale(1.0, ycor, c.ycor_ok);
     c.have_ok = true;
+  } else if (flag > 0) {
+    c.failed_eval = true;
+    c.eval_failure =
+        at_predictor ? NewtonFailure::predictor_inadmissible : NewtonFailure::iterate_inadmissible;
   }
   return flag;
 }
@@ -85,17 +94,22 @@ int solve(SUNNonlinearSolver s, N_Vector y0, N_Vector ycor, N_Vector w, realtype
   c.cvode_mem = mem;
   c.y0 = y0;
   c.have_ok = false;
+  c.failed_eval = false;
   const int flag = SUNNonlinSolSolve(inner(s), y0, ycor, w, tol, call_lsetup, &c);
+  if (flag > 0 && c.on_failure)
+    c.on_failure(c.failed_eval ? c.eval_failure : NewtonFailure::diverged);
   if (flag != SUN_NLS_SUCCESS) return flag;
   N_VLinearSum(1.0, y0, 1.0, ycor, c.y_trial);  // the state CVODE would accept
   bool ok = false;
   try {
     ok = c.admissible(c.y_trial);
   } catch (...) {
+    if (c.on_failure) c.on_failure(NewtonFailure::refused);
     return SUN_NLS_CONV_RECVR;  // treated like an inadmissible state; never across C
   }
   if (ok) return SUN_NLS_SUCCESS;
   ++c.refusals;
+  if (c.on_failure) c.on_failure(NewtonFailure::refused);
   return SUN_NLS_CONV_RECVR;
 }
 
@@ -137,7 +151,7 @@ int get_num_conv_fails(SUNNonlinearSolver s, long* n) {
 }  // namespace
 
 SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible,
-                                          LastAcceptedFn last_accepted) {
+                                          LastAcceptedFn last_accepted, FailureFn on_failure) {
   SUNNonlinearSolver in = SUNNonlinSol_Newton(y, ctx);
   if (in == nullptr) return nullptr;
   SUNNonlinearSolver s = SUNNonlinSolNewEmpty(ctx);
@@ -154,6 +168,7 @@ SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, Admissible
   c->inner = in;
   c->admissible = std::move(admissible);
   c->last_accepted = std::move(last_accepted);
+  c->on_failure = std::move(on_failure);
   c->y_trial = trial;
   c->ycor_ok = ok;
   s->content = c;

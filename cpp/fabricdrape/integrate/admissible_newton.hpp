@@ -32,11 +32,25 @@ using AdmissibleFn = std::function<bool(N_Vector y)>;
 /// restart from it nor the halving of updates, see sys_wrap in admissible_newton.cpp).
 using LastAcceptedFn = std::function<void(N_Vector y)>;
 
+/// Why a solve failed (the last cause seen in it).
+enum class NewtonFailure {
+  predictor_inadmissible,  ///< the system could not be evaluated at the BDF predictor
+  iterate_inadmissible,    ///< ... at a later Newton iterate (after any halvings)
+  diverged,  ///< the iteration did not converge (CVODE's convergence test), or its linear
+             ///< setup or solve failed recoverably
+  refused,                 ///< it converged to a state the admissible callback refused
+};
+
+/// Callback: told the cause just before a solve reports a recoverable failure (CVODE then
+/// renews the Jacobian or cuts the step), e.g. to choose the step cut.
+using FailureFn = std::function<void(NewtonFailure)>;
+
 /// Creates the solver for vectors like `y` (the solver owns clones). The returned object
 /// is freed with SUNNonlinSolFree (which also frees the inner Newton solver). Returns
 /// nullptr if SUNDIALS cannot allocate it.
 SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible,
-                                          LastAcceptedFn last_accepted = {});
+                                          LastAcceptedFn last_accepted = {},
+                                          FailureFn on_failure = {});
 
 /// How often a solver made above recovered from an iterate it could not evaluate.
 struct AdmissibleNewtonRecoveries {

@@ -119,6 +119,7 @@ struct CvodeIntegrator::Impl {
   SUNLinearSolver ls = nullptr;
   SUNNonlinearSolver nls = nullptr;
   detail::AdmissibleNewtonRecoveries recoveries_at_reinit;  // the solver's counts then
+  int failures_this_step = 0;  // failed attempts of the step in progress
   double t_trial = 0.0;  // time of the last rhs evaluation: the time of the step in progress
 
   // Linear algebra state: Jacobians of the last evaluation and the factorisation of
@@ -342,6 +343,7 @@ struct CvodeIntegrator::Impl {
     x = Eigen::Map<const Eigen::VectorXd>(yp, n);
     v = Eigen::Map<const Eigen::VectorXd>(yp + n, n);
     ++own.steps;
+    failures_this_step = 0;
     problem.on_step_accepted(t, x, v);
     // A problem whose Jacobian went stale (e.g. contacts made or released since it was
     // evaluated) gets a fresh one at the next step: CVODE would otherwise keep a far too
@@ -359,6 +361,22 @@ struct CvodeIntegrator::Impl {
       ++own.forced_jacobian_updates;
       CVodeSetLSetupFrequency(cvode, 1);
     }
+  }
+
+  /// Called by the nonlinear solver just before it reports a failed attempt of the step:
+  /// counts it and sets the step cut CVODE applies next (CvodeOptions::
+  /// divergence_step_factor, convergence_failure_step_factor).
+  void newton_failed(detail::NewtonFailure why) {
+    using detail::NewtonFailure;
+    const bool divergence =
+        why == NewtonFailure::diverged || why == NewtonFailure::iterate_inadmissible;
+    if (why == NewtonFailure::predictor_inadmissible) ++own.inadmissible_predictors;
+    if (divergence) ++own.newton_divergences;
+    const double eta = divergence && failures_this_step == 0
+                           ? options.divergence_step_factor
+                           : options.convergence_failure_step_factor;
+    ++failures_this_step;
+    CVodeSetEtaConvFail(cvode, eta);  // read by CVODE when it handles this failure
   }
 
   /// After a failed CVode call: rethrow the callback's exception, else a SimulationError.
@@ -420,6 +438,9 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   if (!(options.convergence_failure_step_factor > 0 && options.convergence_failure_step_factor < 1))
     violations.add("options.convergence_failure_step_factor",
                    format_number(options.convergence_failure_step_factor), "must be in (0, 1)");
+  if (!(options.divergence_step_factor > 0 && options.divergence_step_factor < 1))
+    violations.add("options.divergence_step_factor",
+                   format_number(options.divergence_step_factor), "must be in (0, 1)");
   violations.require_positive("options.nonlinear_convergence_coefficient",
                               options.nonlinear_convergence_coefficient, "");
   if (options.max_order < 1 || options.max_order > 5)
@@ -476,7 +497,7 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
     };
   s.nls = detail::make_admissible_newton(
       s.y, s.ctx, [&s](N_Vector yv) { return s.admissible_iterate(yv); },
-      std::move(last_accepted));
+      std::move(last_accepted), [&s](detail::NewtonFailure why) { s.newton_failed(why); });
   if (!s.nls) throw SimulationError("SUNDIALS allocation failed (nonlinear solver)");
   s.check(CVodeSetNonlinearSolver(s.cvode, s.nls), "CVodeSetNonlinearSolver");
 
@@ -572,6 +593,7 @@ void CvodeIntegrator::reinit(double t_s, const Eigen::Ref<const Eigen::VectorXd>
   s.x = x_m;
   s.v = v_m_s;
   s.have_jacobians = false;
+  s.failures_this_step = 0;
   s.own = IntegratorStats();
   s.recoveries_at_reinit = detail::admissible_newton_recoveries(s.nls);
 }

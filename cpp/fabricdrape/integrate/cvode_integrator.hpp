@@ -82,9 +82,21 @@ struct CvodeOptions {
   bool recover_inadmissible_iterates = false;
   int max_nonlinear_iterations = 3;  ///< Newton iterations per step before it fails (CVODE: 3)
   double nonlinear_convergence_coefficient = 0.1;  ///< CVODE's Newton tolerance factor (0.1)
-  /// Factor on the step size after a Newton convergence failure, in (0, 1) (CVODE's eta_cf,
-  /// CVodeSetEtaConvFail; CVODE's default 0.25).
+  /// Factor on the step size after a Newton failure, in (0, 1) (CVODE's eta_cf,
+  /// CVodeSetEtaConvFail; CVODE's default 0.25): when the BDF predictor could not be
+  /// evaluated, when the converged state was refused (admissible()), and after every further
+  /// failure of the same step, whatever its cause.
   double convergence_failure_step_factor = 0.25;
+  /// Factor on the step size, in (0, 1), after the first Newton failure of a step when the
+  /// iteration diverged or one of its updates could not be evaluated (its cause is then the
+  /// Newton matrix or the step's length, not a barrier the predicted state already crossed).
+  /// Measured on Example 1 (50 x 50 cloth on a sphere, 2 s, radii 0.1248-0.1252 m, nine
+  /// runs, 2026-12-22): 0.5 took 13,439 steps and 10,299 factorisations in all against
+  /// 14,454 and 11,052 with 0.25 (-7 %; 7 of the 9 runs fewer steps); 0.7 fewer steps again
+  /// but more Jacobians and factorisations than 0.5 (five runs). A milder cut after every
+  /// failure stalls: with 0.5 for refused predictors too, Example 1 stopped at t = 0.45 s
+  /// after ten refused predictors in a row (docs/engine.md).
+  double divergence_step_factor = 0.5;
   /// The norm of CVODE's error test and Newton convergence test (ErrorNorm); needs
   /// 3 | #dofs for per_node and blended, else CVODE's RMS is kept.
   ErrorNorm error_norm = ErrorNorm::rms;

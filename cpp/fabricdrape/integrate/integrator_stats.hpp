@@ -21,6 +21,12 @@ struct IntegratorStats {
   /// Converged Newton iterates refused because the problem found them inadmissible (CVODE
   /// only; counted among nonlinear_convergence_failures, the step is retried smaller).
   long inadmissible_iterates = 0;
+  /// CVODE only: failed attempts of a step (each cut the step, after CVODE's own retry with
+  /// a fresh Jacobian) because the BDF predictor could not be evaluated, and because the
+  /// Newton iteration diverged or one of its updates could not be evaluated. With the
+  /// refused converged states (inadmissible_iterates) these are all of the step's cuts.
+  long inadmissible_predictors = 0;
+  long newton_divergences = 0;
   /// CVODE only (CvodeOptions::recover_inadmissible_iterates): Newton iterations started
   /// from the last accepted state because the BDF predictor was inadmissible, halvings of
   /// Newton updates that were, and Jacobians evaluated at the last accepted state because

@@ -500,18 +500,67 @@ TEST(CvodeIntegrator, DivergentProblemReportsFlagAndKeepsLastGoodState) {
   EXPECT_NEAR(cv.x()[0] / BlowUp::exact_x(cv.t()), 1.0, 1e-3);
 }
 
+// The step cut after a failed attempt depends on why it failed: a Newton divergence (the
+// Newton matrix is far too soft here) cuts the first attempt by divergence_step_factor,
+// every later failure of the step by convergence_failure_step_factor; a refused BDF
+// predictor always by convergence_failure_step_factor. The trial times show the cuts: a
+// BDF step from t_n of length h evaluates the forces at t_n + h.
+TEST(CvodeIntegrator, StepCutsFollowTheCauseOfTheNewtonFailure) {
+  const double h0 = 0.03;  // h0^2 k / m = 9: the simplified Newton iteration diverges
+  for (double factor : {0.5, 0.3}) {
+    StepProbe p;
+    p.soft_jacobian = true;
+    CvodeOptions o;
+    o.initial_step_s = h0;
+    o.divergence_step_factor = factor;
+    CvodeIntegrator cv(p, 0.0, VectorXd::Constant(1, 0.01), VectorXd::Zero(1), o);
+    cv.advance_past(1e-9, 1.0);  // one step
+    ASSERT_EQ(p.accepted_times.size(), 1u);
+    const double t1 = p.next_trial_after(h0);
+    EXPECT_NEAR(t1, factor * h0, 1e-12 * h0) << "divergence_step_factor " << factor;
+    // 0.015 s still diverges (h^2 k / m = 2.25); that second failure is cut by 0.25
+    if (factor == 0.5) EXPECT_NEAR(p.next_trial_after(t1), 0.25 * t1, 1e-12 * h0);
+    EXPECT_GE(cv.stats().newton_divergences, 1);
+    EXPECT_EQ(cv.stats().inadmissible_predictors, 0);
+    EXPECT_NEAR(cv.t(), p.accepted_times[0], 0.0);
+  }
+  {
+    StepProbe p;  // exact Jacobian; every predictor past t = 0.05 s is refused
+    p.t_refuse_s = 0.05;
+    CvodeOptions o;
+    o.max_step_s = 0.004;
+    CvodeIntegrator cv(p, 0.0, VectorXd::Constant(1, 0.01), VectorXd::Zero(1), o);
+    EXPECT_THROW(cv.advance_to(0.1), SimulationError);
+    double first_refused = std::numeric_limits<double>::quiet_NaN(), tn = 0.0;
+    for (size_t i = 0; i < p.trial_times.size(); ++i)
+      if (p.trial_times[i] > 0.05) {
+        first_refused = p.trial_times[i];
+        ASSERT_GT(p.accepted_before_trial[i], 0u);
+        tn = p.accepted_times[p.accepted_before_trial[i] - 1];  // the step started there
+        break;
+      }
+    ASSERT_TRUE(std::isfinite(first_refused));
+    const double h = first_refused - tn, t1 = p.next_trial_after(first_refused);
+    EXPECT_NEAR((t1 - tn) / h, 0.25, 1e-9);  // convergence_failure_step_factor
+    EXPECT_GT(cv.stats().inadmissible_predictors, 0);
+    EXPECT_EQ(cv.stats().newton_divergences, 0);
+  }
+}
+
 TEST(CvodeIntegrator, InvalidInputListsAllViolations) {
   LinearProblem p = harmonic(true);
   CvodeOptions o;
   o.rtol = -1.0;
   o.max_order = 7;
   o.convergence_failure_step_factor = 1.0;
+  o.divergence_step_factor = 0.0;
   try {
     CvodeIntegrator cv(p, 0.0, VectorXd::Ones(2), VectorXd::Zero(3), o);
     FAIL() << "expected InvalidInput";
   } catch (const InvalidInput& e) {
-    EXPECT_EQ(e.violations().size(), 4u);  // x size, rtol, max_order, step factor
+    EXPECT_EQ(e.violations().size(), 5u);  // x size, rtol, max_order, two step factors
     EXPECT_NE(std::string(e.what()).find("convergence_failure_step_factor"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("divergence_step_factor"), std::string::npos);
   }
 }
 

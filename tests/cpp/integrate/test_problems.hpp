@@ -263,5 +263,51 @@ class BlowUp : public SecondOrderProblem {
   static double exact_x(double t) { return 1.0 / (1.0 - t / std::sqrt(2.0)); }
 };
 
+/// Spring (m = 1 kg, k = 1e4 N/m) that records the time of every force evaluation (trial
+/// times, in order, each with the number of steps accepted before it) and of every accepted
+/// step. Two ways to fail a step attempt:
+/// - `soft_jacobian`: force_jacobians reports K = 0, so CVODE's simplified Newton iteration
+///   contracts by h^2 k / m per iteration and diverges for h > 0.014 s;
+/// - forces at t > `t_refuse_s` are inadmissible, so every BDF predictor past it is refused.
+class StepProbe : public SecondOrderProblem {
+ public:
+  static constexpr double k = 1e4;
+  bool soft_jacobian = false;
+  double t_refuse_s = std::numeric_limits<double>::infinity();
+  std::vector<double> trial_times, accepted_times;
+  std::vector<size_t> accepted_before_trial;
+  Eigen::Index num_dofs() const override { return 1; }
+  Eigen::VectorXd masses_kg() const override { return Eigen::VectorXd::Ones(1); }
+  ForceStatus forces(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
+                     const Eigen::Ref<const Eigen::VectorXd>&,
+                     Eigen::Ref<Eigen::VectorXd> F) override {
+    trial_times.push_back(t);
+    accepted_before_trial.push_back(accepted_times.size());
+    if (t > t_refuse_s) return ForceStatus::inadmissible;
+    F[0] = -k * x[0];
+    return ForceStatus::ok;
+  }
+  ForceStatus force_jacobians(double, const Eigen::Ref<const Eigen::VectorXd>&,
+                              const Eigen::Ref<const Eigen::VectorXd>&, SparseMatrixD& K,
+                              SparseMatrixD& C) override {
+    K = diagonal({soft_jacobian ? 0.0 : -k});
+    C.resize(1, 1);
+    return ForceStatus::ok;
+  }
+  void on_step_accepted(double t, const Eigen::Ref<const Eigen::VectorXd>&,
+                        const Eigen::Ref<const Eigen::VectorXd>&) override {
+    accepted_times.push_back(t);
+  }
+  /// The first trial time after `t_s` that differs from it, or NaN.
+  double next_trial_after(double t_s) const {
+    for (size_t i = 0; i + 1 < trial_times.size(); ++i)
+      if (trial_times[i] == t_s) {
+        for (size_t j = i + 1; j < trial_times.size(); ++j)
+          if (trial_times[j] != t_s) return trial_times[j];
+      }
+    return std::numeric_limits<double>::quiet_NaN();
+  }
+};
+
 }  // namespace testing_problems
 }  // namespace fabricdrape
