@@ -21,6 +21,11 @@ def test_to_rest_settles_and_the_sphere_carries_the_weight():
     assert m["rms_speed_m_s"] <= 2e-3 and m["max_relative_force"] <= 2e-2
     assert m["settling_from_s"] is not None and abs(m["settling_from_s"] - 0.5) < 1e-9
     assert m["sim_time_s"] > 0.5 and m["steps"] > 0
+    # The step cuts by cause (both phases): each refused predictor is a refused evaluation,
+    # and each cut is one of the Newton solver's failures (which also count its retries).
+    assert 0 < m["inadmissible_predictors"] <= m["inadmissible_trial_states"]
+    assert (m["inadmissible_predictors"] + m["newton_divergences"]
+            <= m["nonlinear_convergence_failures"])
     # Global balance, not the per-node criterion: the contact forces' vertical sum equals
     # the weight (the cloth hangs free of everything else) within 1 %.
     model = _core.ClothModel(mesh, [scene.fabric.native], _core.ClothModelOptions())
