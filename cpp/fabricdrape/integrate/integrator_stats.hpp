@@ -16,7 +16,12 @@ struct IntegratorStats {
   long symbolic_analyses = 0;               ///< symbolic analyses (pattern changed or first)
   long linear_solves = 0;                   ///< back-substitutions with the reduced matrix
   long nonlinear_iterations = 0;            ///< Newton iterations
-  long nonlinear_convergence_failures = 0;  ///< Newton failures (step retried or error)
+  /// Failed Newton solves (step retried or error). For CVODE these include its Newton
+  /// solver's own retries with a fresh Jacobian at the same step (CVODE's
+  /// CVodeGetNumNonlinSolvConvFails), so they outnumber the step cuts: on Example 1 (1a,
+  /// radius 0.125 m, every cut 0.25, 2026-12-22) 366 failures against 117 cuts
+  /// (inadmissible_predictors + newton_divergences + inadmissible_iterates).
+  long nonlinear_convergence_failures = 0;
   long error_test_failures = 0;             ///< local error test failures (CVODE only)
   /// Converged Newton iterates refused because the problem found them inadmissible (CVODE
   /// only; counted among nonlinear_convergence_failures, the step is retried smaller).
