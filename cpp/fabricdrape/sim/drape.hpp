@@ -30,11 +30,17 @@ struct DrapeOptions {
     o.max_step_s = 0.02;
     o.max_num_steps = 200000;
     // Contact makes Newton need more than CVODE's 3 iterations now and then, hence 8. The
-    // Newton tolerance stays CVODE's 0.1 of the error-test tolerance: a looser 0.3 left
-    // Newton noise in the membrane's stiff modes that the error test then resolved (a
-    // 25 x 25 cloth on a sphere took 652 steps over 0.5 s with 0.3, 342 with 0.1).
+    // Newton tolerance is 0.2 of the error-test tolerance (CVODE's default 0.1). Measured on
+    // Example 1 (50 x 50, 2 s, nine sphere radii 0.1248-0.1252 m, 2026-12-22): 18,054 force
+    // evaluations, 8,215 Jacobians and 8,998 factorisations in all against 27,192, 8,936 and
+    // 10,299 with 0.1 (13,363 steps against 13,439); over the first 0.15 s the RMS distance
+    // to a tight run (rtol 1e-7) was 5.06 mm against 5.34 mm, so the error stays set by the
+    // tolerances. A looser 0.3 had left Newton noise in the membrane's stiff modes that the
+    // error test then resolved (2026-12-13: a 25 x 25 cloth on a sphere took 652 steps over
+    // 0.5 s with 0.3, 342 with 0.1; on 2026-12-22 Example 1's first 0.15 s took 76 steps with
+    // 0.3, 62 with 0.2 and 44 with 0.1).
     o.max_nonlinear_iterations = 8;
-    o.nonlinear_convergence_coefficient = 0.1;
+    o.nonlinear_convergence_coefficient = 0.2;
     // CVODE's quartering of the step after a Newton failure stays: halving took 237 steps
     // instead of 385 for the first 0.3 s of Example 1 (50 x 50 nodes), but the full run
     // then failed at t = 1 s with CV_REPTD_RHSFUNC_ERR (ten halvings from 3.3 ms still met
