@@ -41,10 +41,12 @@ struct DrapeOptions {
     // 0.3, 62 with 0.2 and 44 with 0.1).
     o.max_nonlinear_iterations = 8;
     o.nonlinear_convergence_coefficient = 0.2;
-    // CVODE's quartering of the step after a Newton failure stays: halving took 237 steps
-    // instead of 385 for the first 0.3 s of Example 1 (50 x 50 nodes), but the full run
-    // then failed at t = 1 s with CV_REPTD_RHSFUNC_ERR (ten halvings from 3.3 ms still met
-    // inadmissible trial states); 0.7 took 928 steps.
+    // CVODE's quartering of the step after a Newton failure stays for refused trial states
+    // and repeated failures: halving after every failure took 237 steps instead of 385 for
+    // the first 0.3 s of Example 1 (50 x 50 nodes), but the full run then failed at t = 1 s
+    // with CV_REPTD_RHSFUNC_ERR (ten halvings from 3.3 ms still met inadmissible trial
+    // states); 0.7 took 928 steps. A step's first divergence is halved
+    // (CvodeOptions::divergence_step_factor, its default 0.5).
     o.convergence_failure_step_factor = 0.25;
     // The error norm stays CVODE's RMS (ErrorNorm::rms). ErrorNorm::blended took 1,712-1,877
     // steps against 2,400-3,330 for Example 1 without self-collision (three start heights),
