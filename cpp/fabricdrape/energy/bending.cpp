@@ -110,6 +110,7 @@
 #include <sstream>
 
 #include "fabricdrape/common/error.hpp"
+#include "fabricdrape/common/fast_atan2.hpp"
 
 namespace fabricdrape {
 namespace {
@@ -143,7 +144,7 @@ bool hinge_angle(const Vector3d& a, const Vector3d& b, const Vector3d& c, const 
   if (!(r2 > 1e-30 * (le * le * le * le * le * le * le * le)) || !(scale > 0.0) ||
       !std::isfinite(r2))
     return false;
-  *theta = std::atan2(y, x);
+  *theta = fast_atan2(y, x);  // within 2 ulp of std::atan2 (fast_atan2.hpp)
   if (!grad) return true;
 
   // Gradient in closed form (Bridson, Marino & Fedkiw 2003, "Simulation of clothing with
