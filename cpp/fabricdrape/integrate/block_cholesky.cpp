@@ -13,13 +13,13 @@ namespace detail {
 
 namespace {
 
-using Mat3 = Eigen::Matrix3d;
-using Map3 = Eigen::Map<Mat3>;
-using CMap3 = Eigen::Map<const Mat3>;
-using Vec3Map = Eigen::Map<Eigen::Vector3d>;
+// A stored block: 3x3 column-major with each column padded to 4 rows (block_kernels.hpp).
+constexpr int kRows = kBlockRows;
+constexpr int kBlock = kBlockDoubles;
 
-// Cholesky factor of one 3x3 block (reads the lower triangle of a, column-major), written to
-// l (lower, upper part zeroed), and the inverse of that factor to linv. Returns false for a
+// Cholesky factor of one 3x3 block (reads the lower triangle of a, a stored block), written
+// to l (a stored block: lower, upper part and padding zeroed), and the inverse of that factor
+// to linv (3x3 column-major). Returns false for a
 // pivot that is not finite or not > 0: A is then not (numerically) positive definite.
 // (Plain column Cholesky, e.g. Golub & Van Loan, "Matrix Computations", 4th ed., alg. 4.2.1.)
 inline bool chol3(const double* a, double* l, double* linv) {
@@ -27,16 +27,17 @@ inline bool chol3(const double* a, double* l, double* linv) {
   if (!(d0 > 0.0) || !std::isfinite(d0)) return false;
   const double l00 = std::sqrt(d0);
   const double l10 = a[1] / l00, l20 = a[2] / l00;
-  const double d1 = a[4] - l10 * l10;
+  const double d1 = a[kRows + 1] - l10 * l10;
   if (!(d1 > 0.0) || !std::isfinite(d1)) return false;
   const double l11 = std::sqrt(d1);
-  const double l21 = (a[5] - l20 * l10) / l11;
-  const double d2 = a[8] - l20 * l20 - l21 * l21;
+  const double l21 = (a[kRows + 2] - l20 * l10) / l11;
+  const double d2 = a[2 * kRows + 2] - l20 * l20 - l21 * l21;
   if (!(d2 > 0.0) || !std::isfinite(d2)) return false;
   const double l22 = std::sqrt(d2);
+  std::fill_n(l, kBlock, 0.0);
   l[0] = l00; l[1] = l10; l[2] = l20;
-  l[3] = 0.0; l[4] = l11; l[5] = l21;
-  l[6] = 0.0; l[7] = 0.0; l[8] = l22;
+  l[kRows + 1] = l11; l[kRows + 2] = l21;
+  l[2 * kRows + 2] = l22;
   // Inverse of a lower-triangular 3x3 by forward substitution on the identity.
   const double i00 = 1.0 / l00, i11 = 1.0 / l11, i22 = 1.0 / l22;
   const double i10 = -l10 * i00 * i11;
@@ -195,7 +196,7 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
           const int i = inv[r / 3], lr = r % 3;
           if (i < j || (i == j && lr < lc)) continue;  // upper: its mirror is read
           src_.push_back(p);
-          dst_.push_back(9 * at[i] + lr + 3 * lc);  // rows i >= j of column j are in L
+          dst_.push_back(kBlock * at[i] + lr + kRows * lc);  // rows i >= j of column j are in L
         }
       }
     }
@@ -208,27 +209,27 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
     for (int j = 0; j < nn; ++j)
       for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) block_col[p] = j;
     col_entry_.assign(nn + 1, 0);
-    for (int d : dst_) ++col_entry_[block_col[d / 9] + 1];
+    for (int d : dst_) ++col_entry_[block_col[d / kBlock] + 1];
     for (int j = 0; j < nn; ++j) col_entry_[j + 1] += col_entry_[j];
     std::vector<int> fill(col_entry_.begin(), col_entry_.end() - 1);
     std::vector<int> src(src_.size()), wdst(dst_.size());
     for (size_t e = 0; e < dst_.size(); ++e) {
-      const int q = dst_[e] / 9, at = fill[block_col[q]]++;
+      const int q = dst_[e] / kBlock, at = fill[block_col[q]]++;
       src[at] = src_[e];
-      wdst[at] = 9 * Li_[q] + dst_[e] % 9;  // the accumulator's block of row Li_[q]
+      wdst[at] = kBlock * Li_[q] + dst_[e] % kBlock;  // the accumulator's block of row Li_[q]
     }
     src_.swap(src);
     dst_.swap(wdst);
   }
 
-  Lx_.assign(9 * Li_.size(), 0.0);
+  Lx_.assign(kBlock * Li_.size(), 0.0);
   Dinv_.assign(9 * static_cast<size_t>(nn), 0.0);
-  W_.assign(9 * static_cast<size_t>(nn), 0.0);
-  W1_.assign(9 * static_cast<size_t>(nn), 0.0);
+  W_.assign(kBlock * static_cast<size_t>(nn), 0.0);
+  W1_.assign(kBlock * static_cast<size_t>(nn), 0.0);
   next_.assign(nn, 0);
   for (auto& h : head_) h.assign(nn, -1);
   link_.assign(nn, -1);
-  y_.assign(3 * static_cast<size_t>(nn), 0.0);
+  y_.assign(kRows * static_cast<size_t>(nn), 0.0);
   plan_groups(parent);
 }
 
@@ -357,7 +358,7 @@ bool BlockCholesky::factorize(const SparseMatrixD& A, TaskPair* lanes) {
 
 void BlockCholesky::load_column(int j, const double* Ax, bool with_A, double* W) const {
   // Column j of A into the accumulator (zero where L has fill or A's upper triangle).
-  for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) std::fill_n(W + 9 * Li_[p], 9, 0.0);
+  for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) std::fill_n(W + kBlock * Li_[p], kBlock, 0.0);
   if (with_A)
     for (int e = col_entry_[j], e1 = col_entry_[j + 1]; e < e1; ++e) W[dst_[e]] = Ax[src_[e]];
 }
@@ -373,8 +374,7 @@ void BlockCholesky::update_column(int L, int j, double* W) {
     const int knext = link[k];
     const int pos = next[k];  // Li[pos] == j
     const int kend = Lp[k + 1];
-    const Mat3 LjkT = CMap3(Lx + 9 * pos).transpose();
-    for (int p = pos; p < kend; ++p) Map3(W + 9 * Li[p]).noalias() -= CMap3(Lx + 9 * p) * LjkT;
+    kernels_.update(Lx, Li, pos, kend, W);
     if (pos + 1 < kend) {  // on to the list of its next row
       next[k] = pos + 1;
       const int r = Li[pos + 1];
@@ -390,9 +390,8 @@ bool BlockCholesky::finish_column(int L, int j, const double* W) {
   const int* Li = Li_.data();
   double* Lx = Lx_.data();
   double* Dinv = Dinv_.data() + 9 * j;
-  if (!chol3(W + 9 * j, Lx + 9 * p0, Dinv)) return false;
-  const Mat3 LinvT = CMap3(Dinv).transpose();
-  for (int p = p0 + 1; p < p1; ++p) Map3(Lx + 9 * p).noalias() = CMap3(W + 9 * Li[p]) * LinvT;
+  if (!chol3(W + kBlock * j, Lx + kBlock * p0, Dinv)) return false;
+  kernels_.scale(W, Li, Dinv, p0 + 1, p1, Lx);
   if (p0 + 1 < p1) {  // column j joins the list of its first row below the diagonal
     next_[j] = p0 + 1;
     const int r = Li[p0 + 1];
@@ -423,8 +422,8 @@ bool BlockCholesky::finish_top_column(int j) {
   double* W = L == 0 ? W_.data() : W1_.data();
   const double* other = L == 0 ? W1_.data() : W_.data();
   for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) {
-    const int r = 9 * Li_[p];
-    for (int c = 0; c < 9; ++c) W[r + c] += other[r + c];
+    const int r = kBlock * Li_[p];
+    for (int c = 0; c < kBlock; ++c) W[r + c] += other[r + c];
   }
   return finish_column(L, j, W);
 }
@@ -437,9 +436,11 @@ void BlockCholesky::solve_into(const Eigen::Ref<const Eigen::VectorXd>& b,
                          "needs a successful factorize() and n = " + std::to_string(rows()) +
                              " entries (x too)"}});
   const int nn = nodes_;
-  double* y = y_.data();
-  for (int j = 0; j < nn; ++j)
-    for (int c = 0; c < 3; ++c) y[3 * j + c] = b[3 * perm_[j] + c];
+  double* y = y_.data();  // kRows doubles per node, the fourth 0 (block_kernels.hpp)
+  for (int j = 0; j < nn; ++j) {
+    for (int c = 0; c < 3; ++c) y[kRows * j + c] = b[3 * perm_[j] + c];
+    y[kRows * j + 3] = 0.0;  // the padding: a NaN left by an earlier solve would spread
+  }
   const int* Lp = Lp_.data();
   const int* Li = Li_.data();
   const double* Lx = Lx_.data();
@@ -448,26 +449,25 @@ void BlockCholesky::solve_into(const Eigen::Ref<const Eigen::VectorXd>& b,
   // roundings as Eigen's simplicial solve on diagonal matrices (CVODE's step sequence on
   // tightly toleranced small problems is sensitive to the last bit of the solve).
   for (int j = 0; j < nn; ++j) {
-    Vec3Map yj(y + 3 * j);
-    const double* d = Lx + 9 * Lp[j];
+    double* yj = y + kRows * j;
+    const double* d = Lx + kBlock * Lp[j];
     yj[0] /= d[0];
-    yj[1] = (yj[1] - d[1] * yj[0]) / d[4];
-    yj[2] = (yj[2] - d[2] * yj[0] - d[5] * yj[1]) / d[8];
-    for (int p = Lp[j] + 1; p < Lp[j + 1]; ++p) Vec3Map(y + 3 * Li[p]) -= CMap3(Lx + 9 * p) * yj;
+    yj[1] = (yj[1] - d[1] * yj[0]) / d[kRows + 1];
+    yj[2] = (yj[2] - d[2] * yj[0] - d[kRows + 2] * yj[1]) / d[2 * kRows + 2];
+    kernels_.forward(Lx, Li, Lp[j] + 1, Lp[j + 1], yj, y);
   }
   // Back substitution L^T z = y.
   for (int j = nn - 1; j >= 0; --j) {
-    Eigen::Vector3d s = Vec3Map(y + 3 * j);
-    for (int p = Lp[j] + 1; p < Lp[j + 1]; ++p)
-      s.noalias() -= CMap3(Lx + 9 * p).transpose() * Vec3Map(y + 3 * Li[p]);
-    const double* d = Lx + 9 * Lp[j];
-    double* yj = y + 3 * j;
-    yj[2] = s[2] / d[8];
-    yj[1] = (s[1] - d[5] * yj[2]) / d[4];
+    double* yj = y + kRows * j;
+    double s[3] = {yj[0], yj[1], yj[2]};
+    kernels_.backward(Lx, Li, Lp[j] + 1, Lp[j + 1], y, s);
+    const double* d = Lx + kBlock * Lp[j];
+    yj[2] = s[2] / d[2 * kRows + 2];
+    yj[1] = (s[1] - d[kRows + 2] * yj[2]) / d[kRows + 1];
     yj[0] = (s[0] - d[1] * yj[1] - d[2] * yj[2]) / d[0];
   }
   for (int j = 0; j < nn; ++j)
-    for (int c = 0; c < 3; ++c) x[3 * perm_[j] + c] = y[3 * j + c];
+    for (int c = 0; c < 3; ++c) x[3 * perm_[j] + c] = y[kRows * j + c];
 }
 
 Eigen::VectorXd BlockCholesky::solve(const Eigen::Ref<const Eigen::VectorXd>& b) const {

@@ -6,7 +6,11 @@
 // couples all of them, so the scalar structure of L is the node structure of L with each
 // entry blown up to a dense 3x3 block. Ordering, elimination tree and symbolic factorisation
 // on the node graph are 9x smaller, and the numeric kernels run on fixed-size 3x3 blocks
-// (unrolled, no index chasing per scalar) instead of Eigen's scalar simplicial loops.
+// (unrolled, no index chasing per scalar) instead of Eigen's scalar simplicial loops. The
+// blocks are stored with each column padded to 4 rows, and the loops over a column's
+// blocks are chosen at run time (block_kernels.hpp: AVX2 + FMA where the CPU has them).
+// Measured on a 50 x 50-node grid matrix (2026-12-22): a factorisation 3.2 ms serial with
+// the AVX2 loops against 5.5-6.0 ms with the 3x3 blocks before, a solve 0.25 against 0.35 ms.
 //
 // Algorithms (node level, blocks in place of scalars):
 //   - ordering: approximate minimum degree (Amestoy, Davis & Duff 1996) via Eigen's
@@ -24,6 +28,7 @@
 #include <vector>
 
 #include "fabricdrape/common/task_pair.hpp"
+#include "fabricdrape/integrate/block_kernels.hpp"
 #include "fabricdrape/integrate/export.hpp"
 
 namespace fabricdrape {
@@ -40,6 +45,11 @@ namespace detail {
 class FABRICDRAPE_CVODE_API BlockCholesky {
  public:
   using SparseMatrixD = Eigen::SparseMatrix<double>;
+
+  /// `kernels`: the block loops of the numeric factorisation (block_kernels.hpp; the fastest
+  /// this CPU runs by default). Different kernels round differently, so their factors agree
+  /// only to rounding; one kernel gives the same factor with or without lanes.
+  explicit BlockCholesky(BlockKernels kernels = best_block_kernels()) : kernels_(kernels) {}
 
   /// Orders the node graph (AMD), builds the node elimination tree, the block structure of L
   /// and the map from A's stored values to L's blocks. Throws InvalidInput if A is not square
@@ -85,13 +95,14 @@ class FABRICDRAPE_CVODE_API BlockCholesky {
   std::vector<int> perm_;         // perm_[new node] = old node
   std::vector<int> Lp_;           // block column pointers of L (nodes_ + 1)
   std::vector<int> Li_;           // block row (new node index) of each block; diagonal first
-  std::vector<double> Lx_;        // 9 doubles per block, 3x3 column-major
+  BlockKernels kernels_;
+  std::vector<double> Lx_;        // kBlockDoubles per block (block_kernels.hpp)
   std::vector<double> Dinv_;      // 9 doubles per node: inverse of the diagonal block L_jj
   // A's stored values by L's block column j: W[dst_[e]] = A.valuePtr()[src_[e]] for e in
   // [col_entry_[j], col_entry_[j + 1]) loads column j into the accumulator W.
   std::vector<int> src_, dst_, col_entry_;
   // Workspace of factorize (sized in analyze_pattern).
-  std::vector<double> W_;         // dense block column accumulator, 9 doubles per node
+  std::vector<double> W_;         // dense block column accumulator, a stored block per node
   std::vector<int> next_, link_;
   std::vector<int> head_[2];      // per lane: heads of Liu's update lists
   std::vector<double> W1_;        // lane 1's accumulator (lane 0 uses W_)

@@ -26,6 +26,8 @@
 
 using namespace fabricdrape;
 using detail::BlockCholesky;
+using detail::avx2_fma_block_kernels;
+using detail::portable_block_kernels;
 using SpMat = Eigen::SparseMatrix<double>;
 
 namespace {
@@ -107,6 +109,36 @@ TEST(BlockCholesky, RandomGridBlockMatrixMatchesSimplicialLLT) {
   Eigen::SimplicialLLT<SpMat, Eigen::Lower> llt(A);
   const double eigen_nnz = static_cast<double>(SpMat(llt.matrixL()).nonZeros());
   EXPECT_LE(static_cast<double>(bc.scalar_nonzeros()), 1.2 * eigen_nnz);
+}
+
+TEST(BlockCholesky, EveryBlockKernelMatchesSimplicialLLT) {
+  // The portable loops are what a CPU without AVX2 runs: the same checks with each, and
+  // the two factors' solutions agree to rounding.
+  const SpMat A = grid_block_matrix(12, 9, 21);
+  BlockCholesky portable(portable_block_kernels()), fast(avx2_fma_block_kernels());
+  portable.analyze_pattern(A);
+  fast.analyze_pattern(A);
+  expect_matches_eigen(portable, A, 22);
+  expect_matches_eigen(fast, A, 22);
+  const Eigen::VectorXd b = rhs(A.rows(), 23);
+  const Eigen::VectorXd x1 = portable.solve(b), x2 = fast.solve(b);
+  EXPECT_LT((x1 - x2).norm() / x1.norm(), 1e-12);
+}
+
+TEST(BlockCholesky, ANonFiniteRightHandSideDoesNotPoisonTheNextSolve) {
+  // The solve's workspace keeps a padding entry per node (block_kernels.hpp): a NaN or inf
+  // in one right-hand side must not reach the next solution.
+  const SpMat A = grid_block_matrix(6, 5, 31);
+  BlockCholesky bc;
+  bc.analyze_pattern(A);
+  ASSERT_TRUE(bc.factorize(A));
+  const Eigen::VectorXd b = rhs(A.rows(), 32);
+  const Eigen::VectorXd x = bc.solve(b);
+  Eigen::VectorXd bad = b;
+  bad[4] = std::numeric_limits<double>::quiet_NaN();
+  bad[40] = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(bc.solve(bad).allFinite());
+  EXPECT_EQ(bc.solve(b), x);
 }
 
 TEST(BlockCholesky, ClothNewtonMatrixMatchesSimplicialLLT) {
