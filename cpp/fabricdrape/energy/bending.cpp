@@ -111,6 +111,7 @@
 
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/common/fast_atan2.hpp"
+#include "fabricdrape/energy/hinge_batch.hpp"
 
 namespace fabricdrape {
 namespace {
@@ -252,7 +253,7 @@ void hinge_g(HingeFunction h, double a, double* g, double* g1, double* g2) {
 
 BendingEnergy::BendingEnergy(const ClothMesh& mesh, std::vector<Eigen::Matrix3d> C_B_per_panel,
                              HingeFunction hinge)
-    : num_nodes_(mesh.num_nodes()), hinge_(hinge) {
+    : num_nodes_(mesh.num_nodes()), hinge_(hinge), batch_(detail::hinge_batch_available()) {
   ViolationList v("bending energy");
   const size_t np = mesh.panels().size();
   if (C_B_per_panel.size() != np)
@@ -504,7 +505,23 @@ void BendingEnergy::size_hinges(bool grad, HingeValues& hs) const {
 
 void BendingEnergy::eval_hinge_range(const double* x, bool grad, HingeValues& hs, size_t first,
                                      size_t last) const {
-  for (size_t q = first; q < last; ++q) {
+  size_t q = first;
+  if (batch_) {  // four hinges at a time (hinge_batch.hpp), the rest one by one below
+    int nodes[16];
+    double theta[4], g[48];
+    for (; q + 4 <= last; q += 4) {
+      for (int h = 0; h < 4; ++h)
+        for (int k = 0; k < 4; ++k) nodes[4 * h + k] = hinges_[interior_[q + h]].node[k];
+      // A degenerate hinge among the four: evaluated one by one from here, which names it.
+      if (!detail::hinge_angles4(x, nodes, theta, grad ? g : nullptr)) break;
+      for (int h = 0; h < 4; ++h) {
+        const int e = interior_[q + h];
+        if (grad) hs.grad[e] = Eigen::Map<const Vec12>(g + 12 * h);
+        set_hinge(e, theta[h], hs);
+      }
+    }
+  }
+  for (; q < last; ++q) {
     const int e = interior_[q];
     const Hinge& h = hinges_[e];
     Vector3d p[4];
@@ -518,18 +535,23 @@ void BendingEnergy::eval_hinge_range(const double* x, bool grad, HingeValues& hs
             "angle is undefined";
       throw SimulationError(os.str());
     }
-    double g = 0.0, g1 = 0.0, g2 = 0.0;
-    hinge_g(hinge_, 0.5 * theta, &g, &g1, &g2);
-    if (!std::isfinite(g)) {
-      std::ostringstream os;
-      os << "bending energy: hinge function at edge " << h.node[0] << "-" << h.node[1]
-         << " is infinite at dihedral angle " << theta << " rad (tan hinge at pi)";
-      throw SimulationError(os.str());
-    }
-    hs.psi[e] = g;
-    hs.dps[e] = 0.5 * g1;    // d psi / d theta
-    hs.d2ps[e] = 0.25 * g2;  // d2 psi / d theta2
+    set_hinge(e, theta, hs);
   }
+}
+
+void BendingEnergy::set_hinge(int e, double theta, HingeValues& hs) const {
+  double g = 0.0, g1 = 0.0, g2 = 0.0;
+  hinge_g(hinge_, 0.5 * theta, &g, &g1, &g2);
+  if (!std::isfinite(g)) {
+    const Hinge& h = hinges_[e];
+    std::ostringstream os;
+    os << "bending energy: hinge function at edge " << h.node[0] << "-" << h.node[1]
+       << " is infinite at dihedral angle " << theta << " rad (tan hinge at pi)";
+    throw SimulationError(os.str());
+  }
+  hs.psi[e] = g;
+  hs.dps[e] = 0.5 * g1;    // d psi / d theta
+  hs.d2ps[e] = 0.25 * g2;  // d2 psi / d theta2
 }
 
 Vector3d BendingEnergy::curvature(const ElementCurvature& ec, const HingeValues& hs) const {

@@ -142,6 +142,9 @@ class BendingEnergy : public EnergyTerm {
   void eval_hinge_range(const double* x, bool grad, HingeValues& hs, size_t first,
                         size_t last) const;
   size_t num_interior_hinges() const { return interior_.size(); }
+  // psi, dps, d2ps of hinge e from its angle (rad); throws where the hinge function is
+  // infinite.
+  void set_hinge(int e, double theta, HingeValues& hs) const;
   // value() and add_gradient() from the hinge values at x.
   double value_from_hinges(const HingeValues& hs) const;
   void add_gradient_from_hinges(const HingeValues& hs, Eigen::Ref<Eigen::VectorXd> grad) const;
@@ -168,6 +171,7 @@ class BendingEnergy : public EnergyTerm {
   // 36x36 block per element).
   std::vector<int> block_row_, block_col_;
   HingeFunction hinge_;
+  bool batch_ = false;  // hinge angles four at a time (hinge_batch.hpp; this CPU has AVX2)
 };
 
 }  // namespace fabricdrape
