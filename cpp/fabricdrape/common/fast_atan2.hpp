@@ -8,8 +8,8 @@
 // atan(t) = t + t s P(s)/Q(s), s = t^2, with Cephes' degree 4/5 rational coefficients.
 // The constants pi/4, pi/2 and pi are each followed by the low part of their true value
 // (6.123e-17 for pi/2), as Cephes does, so the subtraction from them loses nothing.
-// Measured against glibc's atan2 on 4,000,000 random pairs over 12 decades: at most 2 ulp
-// apart (tests/cpp/common/test_fast_atan2.cpp), 7 ns against 20 ns per call here.
+// Against glibc's atan2 on 2,000,000 random pairs over 12 decades: at most 2 ulp apart
+// (tests/cpp/common/test_fast_atan2.cpp); 7 ns against 20 ns per call on this machine.
 #pragma once
 
 #include <cmath>
