@@ -508,17 +508,17 @@ void BendingEnergy::eval_hinge_range(const double* x, bool grad, HingeValues& hs
   size_t q = first;
   if (batch_) {  // four hinges at a time (hinge_batch.hpp), the rest one by one below
     int nodes[16];
-    double theta[4], g[48];
+    double theta[4];
+    double* g[4];  // each hinge's gradient goes straight into hs.grad
     for (; q + 4 <= last; q += 4) {
-      for (int h = 0; h < 4; ++h)
-        for (int k = 0; k < 4; ++k) nodes[4 * h + k] = hinges_[interior_[q + h]].node[k];
-      // A degenerate hinge among the four: evaluated one by one from here, which names it.
-      if (!detail::hinge_angles4(x, nodes, theta, grad ? g : nullptr)) break;
       for (int h = 0; h < 4; ++h) {
         const int e = interior_[q + h];
-        if (grad) hs.grad[e] = Eigen::Map<const Vec12>(g + 12 * h);
-        set_hinge(e, theta[h], hs);
+        for (int k = 0; k < 4; ++k) nodes[4 * h + k] = hinges_[e].node[k];
+        if (grad) g[h] = hs.grad[e].data();
       }
+      // A degenerate hinge among the four: evaluated one by one from here, which names it.
+      if (!detail::hinge_angles4(x, nodes, theta, grad ? g : nullptr)) break;
+      for (int h = 0; h < 4; ++h) set_hinge(interior_[q + h], theta[h], hs);
     }
   }
   for (; q < last; ++q) {

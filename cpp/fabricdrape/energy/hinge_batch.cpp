@@ -1,5 +1,7 @@
 #include "fabricdrape/energy/hinge_batch.hpp"
 
+#include "fabricdrape/common/fast_atan2.hpp"
+
 #if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
 #include <immintrin.h>
 #define FABRICDRAPE_HAVE_HINGE_BATCH 1
@@ -44,41 +46,35 @@ FD_AVX2 inline V3 gather(const double* x, const int* nodes, int k) {
 
 // atan(z) for z in [0, 1] per lane (fast_atan2.hpp's atan_unit, the two branches blended).
 FD_AVX2 inline __m256d atan_unit4(__m256d z) {
+  using A = AtanConstants;
   const __m256d one = _mm256_set1_pd(1.0);
-  const __m256d reduce = _mm256_cmp_pd(z, _mm256_set1_pd(0.66), _CMP_GT_OQ);
+  const __m256d reduce = _mm256_cmp_pd(z, _mm256_set1_pd(A::kReduceAbove), _CMP_GT_OQ);
   const __m256d t = _mm256_blendv_pd(z, _mm256_div_pd(_mm256_sub_pd(z, one), _mm256_add_pd(z, one)),
                                      reduce);
-  const __m256d base = _mm256_and_pd(reduce, _mm256_set1_pd(7.85398163397448309616e-1));
-  const __m256d low = _mm256_and_pd(reduce, _mm256_set1_pd(3.061616997868382943065e-17));
+  const __m256d base = _mm256_and_pd(reduce, _mm256_set1_pd(A::kPiOver4));
+  const __m256d low = _mm256_and_pd(reduce, _mm256_set1_pd(A::kPiOver4Low));
   const __m256d s = _mm256_mul_pd(t, t);
-  __m256d p = _mm256_set1_pd(-8.750608600031904122785e-1);
-  p = _mm256_fmadd_pd(p, s, _mm256_set1_pd(-1.615753718733365076637e1));
-  p = _mm256_fmadd_pd(p, s, _mm256_set1_pd(-7.500855792314704667340e1));
-  p = _mm256_fmadd_pd(p, s, _mm256_set1_pd(-1.228866684490136173410e2));
-  p = _mm256_fmadd_pd(p, s, _mm256_set1_pd(-6.485021904942025371773e1));
-  __m256d q = _mm256_add_pd(s, _mm256_set1_pd(2.485846490142306297962e1));
-  q = _mm256_fmadd_pd(q, s, _mm256_set1_pd(1.650270098316988542046e2));
-  q = _mm256_fmadd_pd(q, s, _mm256_set1_pd(4.328810604912902668951e2));
-  q = _mm256_fmadd_pd(q, s, _mm256_set1_pd(4.853903996359136964868e2));
-  q = _mm256_fmadd_pd(q, s, _mm256_set1_pd(1.945506571482613964425e2));
+  __m256d p = _mm256_set1_pd(A::P[0]);
+  for (int i = 1; i < 5; ++i) p = _mm256_fmadd_pd(p, s, _mm256_set1_pd(A::P[i]));
+  __m256d q = _mm256_add_pd(s, _mm256_set1_pd(A::Q[0]));
+  for (int i = 1; i < 5; ++i) q = _mm256_fmadd_pd(q, s, _mm256_set1_pd(A::Q[i]));
   const __m256d r = _mm256_fmadd_pd(t, _mm256_div_pd(_mm256_mul_pd(s, p), q), low);
   return _mm256_add_pd(_mm256_add_pd(base, r), t);
 }
 
 // atan2(y, x) per lane for finite (x, y) not both 0 (fast_atan2's reductions).
 FD_AVX2 inline __m256d atan2_4(__m256d y, __m256d x) {
+  using A = AtanConstants;
   const __m256d sign = _mm256_set1_pd(-0.0);
   const __m256d ax = _mm256_andnot_pd(sign, x), ay = _mm256_andnot_pd(sign, y);
   const __m256d swap = _mm256_cmp_pd(ay, ax, _CMP_GT_OQ);
   const __m256d z = _mm256_div_pd(_mm256_min_pd(ax, ay), _mm256_max_pd(ax, ay));
   __m256d a = atan_unit4(z);
-  const __m256d a_swapped = _mm256_sub_pd(
-      _mm256_set1_pd(1.57079632679489661923),
-      _mm256_sub_pd(a, _mm256_set1_pd(6.123233995736765886130e-17)));
+  const __m256d a_swapped = _mm256_sub_pd(_mm256_set1_pd(A::kPiOver2),
+                                          _mm256_sub_pd(a, _mm256_set1_pd(A::kPiOver2Low)));
   a = _mm256_blendv_pd(a, a_swapped, swap);
-  const __m256d a_left = _mm256_sub_pd(
-      _mm256_set1_pd(3.14159265358979323846),
-      _mm256_sub_pd(a, _mm256_set1_pd(1.224646799147353177226e-16)));
+  const __m256d a_left =
+      _mm256_sub_pd(_mm256_set1_pd(A::kPi), _mm256_sub_pd(a, _mm256_set1_pd(A::kPiLow)));
   a = _mm256_blendv_pd(a, a_left, x);  // the sign bit of x selects
   return _mm256_or_pd(a, _mm256_and_pd(sign, y));
 }
@@ -89,7 +85,8 @@ bool hinge_batch_available() {
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 
-FD_AVX2 bool hinge_angles4(const double* x, const int* nodes, double* theta, double* grad) {
+FD_AVX2 bool hinge_angles4(const double* x, const int* nodes, double* theta,
+                           double* const* grad) {
   const V3 a = gather(x, nodes, 0), b = gather(x, nodes, 1), c = gather(x, nodes, 2),
            d = gather(x, nodes, 3);
   const V3 e = sub(a, b);
@@ -136,14 +133,14 @@ FD_AVX2 bool hinge_angles4(const double* x, const int* nodes, double* theta, dou
     _mm256_store_pd(g[3 * k + 2], parts[k]->z);
   }
   for (int h = 0; h < 4; ++h)
-    for (int i = 0; i < 12; ++i) grad[12 * h + i] = g[i][h];
+    for (int i = 0; i < 12; ++i) grad[h][i] = g[i][h];
   return true;
 }
 
 #else
 
 bool hinge_batch_available() { return false; }
-bool hinge_angles4(const double*, const int*, double*, double*) { return false; }
+bool hinge_angles4(const double*, const int*, double*, double* const*) { return false; }
 
 #endif
 

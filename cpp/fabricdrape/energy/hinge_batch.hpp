@@ -22,11 +22,11 @@ bool hinge_batch_available();
 
 /// Angles (rad) of four hinges, `nodes[4 h + k]` the k-th node (a, b, c, d) of hinge h, at
 /// packed positions x (3 per node, m); with `grad` non-null also d theta / d(a, b, c, d) of
-/// each hinge into grad[12 h .. 12 h + 11] (1/m). Returns false, with the outputs
+/// hinge h into grad[h][0 .. 11] (1/m; four destinations). Returns false, with the outputs
 /// unspecified, when a hinge of the four is degenerate or not finite by hinge_angle's test
 /// (the caller then evaluates them one by one, which names the hinge). Requires
 /// hinge_batch_available().
-bool hinge_angles4(const double* x, const int* nodes, double* theta, double* grad);
+bool hinge_angles4(const double* x, const int* nodes, double* theta, double* const* grad);
 
 }  // namespace detail
 }  // namespace fabricdrape

@@ -65,7 +65,8 @@ TEST(HingeBatch, AnglesAndGradientsMatchTheReferenceAndFiniteDifferences) {
       }
     }
     double theta[4], grad[48];
-    ASSERT_TRUE(hinge_angles4(x.data(), nodes.data(), theta, grad));
+    double* const dest[4] = {grad, grad + 12, grad + 24, grad + 36};
+    ASSERT_TRUE(hinge_angles4(x.data(), nodes.data(), theta, dest));
     double theta_only[4];
     ASSERT_TRUE(hinge_angles4(x.data(), nodes.data(), theta_only, nullptr));
     for (int h = 0; h < 4; ++h) {
@@ -108,19 +109,20 @@ TEST(HingeBatch, ADegenerateOrNonFiniteHingeAmongTheFourIsRefused) {
     }
   }
   double theta[4], grad[48];
-  ASSERT_TRUE(hinge_angles4(x.data(), nodes.data(), theta, grad));
+  double* const dest[4] = {grad, grad + 12, grad + 24, grad + 36};
+  ASSERT_TRUE(hinge_angles4(x.data(), nodes.data(), theta, dest));
   for (int bad = 0; bad < 4; ++bad) {
     std::vector<double> y = x;  // wing c of hinge `bad` onto a: a zero-area triangle
     for (int i = 0; i < 3; ++i) y[3 * (4 * bad + 2) + i] = y[3 * (4 * bad) + i];
-    EXPECT_FALSE(hinge_angles4(y.data(), nodes.data(), theta, grad)) << "hinge " << bad;
+    EXPECT_FALSE(hinge_angles4(y.data(), nodes.data(), theta, dest)) << "hinge " << bad;
     y = x;  // a zero-length edge
     for (int i = 0; i < 3; ++i) y[3 * (4 * bad + 1) + i] = y[3 * (4 * bad) + i];
     EXPECT_FALSE(hinge_angles4(y.data(), nodes.data(), theta, nullptr)) << "hinge " << bad;
     y = x;
     y[3 * (4 * bad + 3) + 1] = std::numeric_limits<double>::quiet_NaN();
-    EXPECT_FALSE(hinge_angles4(y.data(), nodes.data(), theta, grad)) << "hinge " << bad;
+    EXPECT_FALSE(hinge_angles4(y.data(), nodes.data(), theta, dest)) << "hinge " << bad;
     y = x;
     y[3 * (4 * bad) + 2] = std::numeric_limits<double>::infinity();
-    EXPECT_FALSE(hinge_angles4(y.data(), nodes.data(), theta, grad)) << "hinge " << bad;
+    EXPECT_FALSE(hinge_angles4(y.data(), nodes.data(), theta, dest)) << "hinge " << bad;
   }
 }
