@@ -4,6 +4,7 @@
 #include <sunnonlinsol/sunnonlinsol_newton.h>
 
 #include <exception>
+#include <optional>
 
 namespace fabricdrape::detail {
 namespace {
@@ -27,8 +28,7 @@ struct Content {
   N_Vector y0 = nullptr;       // the predictor of the solve in progress
   bool have_ok = false;        // ycor_ok holds an evaluable correction of this attempt
   // The cause of the last evaluation failure of this attempt, if any.
-  bool failed_eval = false;
-  NewtonFailure eval_failure = NewtonFailure::diverged;
+  std::optional<NewtonFailure> eval_failure;
 };
 
 /// Halvings of a Newton update that left the admissible set, before the failure is passed on.
@@ -73,7 +73,6 @@ int sys_wrap(N_Vector ycor, N_Vector res, void* mem) {
     N_VScale(1.0, ycor, c.ycor_ok);
     c.have_ok = true;
   } else if (flag > 0) {
-    c.failed_eval = true;
     c.eval_failure =
         at_predictor ? NewtonFailure::predictor_inadmissible : NewtonFailure::iterate_inadmissible;
   }
@@ -94,10 +93,10 @@ int solve(SUNNonlinearSolver s, N_Vector y0, N_Vector ycor, N_Vector w, realtype
   c.cvode_mem = mem;
   c.y0 = y0;
   c.have_ok = false;
-  c.failed_eval = false;
+  c.eval_failure.reset();
   const int flag = SUNNonlinSolSolve(inner(s), y0, ycor, w, tol, call_lsetup, &c);
   if (flag > 0 && c.on_failure)
-    c.on_failure(c.failed_eval ? c.eval_failure : NewtonFailure::diverged);
+    c.on_failure(c.eval_failure.value_or(NewtonFailure::diverged));
   if (flag != SUN_NLS_SUCCESS) return flag;
   N_VLinearSum(1.0, y0, 1.0, ycor, c.y_trial);  // the state CVODE would accept
   bool ok = false;
