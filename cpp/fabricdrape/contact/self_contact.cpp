@@ -102,10 +102,15 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
   if (!(cache.margin_m > 0) || !std::isfinite(cache.margin_m))
     throw InvalidInput("SelfContactCandidateCache",
                        {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
-  if (cache.reach_m == params_.thickness_m + params_.dhat_m && covers(cache, x)) return;
+  const double reach = params_.thickness_m + params_.dhat_m;
+  if (cache.reach_m == reach && covers(cache, x)) {
+    if (!near_covers(cache.near, reach, x))
+      refresh_near(cache.near, cache.candidates, F_, E_, x, reach, lanes);
+    return;
+  }
   candidates(x, cache.candidates, cache.margin_m, lanes);
   cache.x_ref_m = x;
-  cache.reach_m = params_.thickness_m + params_.dhat_m;
+  cache.reach_m = reach;
   const int n = num_nodes();
   for (int k = 0; k < 3; ++k) {
     std::vector<int>& o = cache.order[k];
@@ -116,6 +121,7 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
     for (int i = 0; i < n; ++i) cache.sorted_ref_m[k][i] = x[3 * o[i] + k];
   }
   ++cache.rebuilds;
+  refresh_near(cache.near, cache.candidates, F_, E_, x, reach, lanes);
 }
 
 bool SelfContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -67,6 +67,8 @@
 #include "fabricdrape/common/task_pair.hpp"
 #include "fabricdrape/cloth/cloth_mesh.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
+#include "fabricdrape/contact/near_candidates.hpp"
+#include "fabricdrape/contact/self_contact_candidates.hpp"
 #include "fabricdrape/energy/energy_term.hpp"
 
 namespace fabricdrape {
@@ -86,13 +88,6 @@ struct SelfContactParameters {
   /// Explicit kappa, 1/s^2; if unset kappa = g / (R dhat G(s*)), R =
   /// kSelfContactReferencePairWeight.
   std::optional<double> kappa_1_s2;
-};
-
-/// Broad-phase candidates: pairs whose boxes, inflated by (thickness + dhat)/2, overlap, with
-/// every pair sharing a node removed. A superset of the pairs within thickness + dhat.
-struct SelfContactCandidates {
-  std::vector<std::array<int, 2>> point_triangle;  ///< (node, triangle)
-  std::vector<std::array<int, 2>> edge_edge;       ///< (edge a, edge b), a < b (edge indices)
 };
 
 /// Broad-phase candidates kept between evaluations (a Verlet neighbour list: Verlet 1967,
@@ -125,6 +120,9 @@ struct SelfContactCandidateCache {
   double reach_m = 0.0;
   std::array<std::vector<int>, 3> order;
   std::array<std::vector<double>, 3> sorted_ref_m;
+  /// The candidates that can come within reach before the nodes move much (near_candidates.hpp),
+  /// kept valid by update_candidates() beside `candidates`: the narrow phases read these.
+  NearCandidates near;
 };
 
 /// True when the cache's candidates are valid at x (3 #V, m): x is finite, of the size the
@@ -226,7 +224,9 @@ class SelfContactBarrier : public EnergyTerm {
   void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, SelfContactCandidates& out,
                   double extra_margin_m = 0.0, TaskPair* lanes = nullptr) const;
   /// Makes cache.candidates valid at x (3 #V, m, finite): reuses them while covers(cache, x),
-  /// else runs the broad phase at x and records x_ref, reach and the sorted orders.
+  /// else runs the broad phase at x and records x_ref, reach and the sorted orders. Then
+  /// makes cache.near valid at x (near_covers()), refreshing it from the candidates at x
+  /// after a broad phase or when the nodes have moved too far since its last refresh.
   void update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
                          SelfContactCandidateCache& cache, TaskPair* lanes = nullptr) const;
   /// admissible() with candidates valid at x.

@@ -195,10 +195,16 @@ double ClothModel::self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x
   // Verlet candidates valid at both ends are valid along the segment (self_contact.hpp)
   // and hold every pair within thickness + dhat there: the CCD needs no broad phase. The
   // swept-box broad phase was measured at ~40 % of a 25 x 25 self-collision run.
-  if (cache && covers(*cache, x0) && covers(*cache, x1))
-    return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(),
-                             cache->candidates.point_triangle, cache->candidates.edge_edge, {},
-                             limiting, lanes);
+  // Of those, the near ones (near_candidates.hpp) hold every pair within reach along the
+  // segment while its nodes stay close enough to where they were refreshed; a pair beyond
+  // reach all along cannot come within the thickness.
+  if (cache && covers(*cache, x0) && covers(*cache, x1)) {
+    const double reach = self_contact_->thickness_m() + self_contact_->dhat_m();
+    const SelfContactCandidates& c =
+        near_covers_path(cache->near, reach, x0, x1) ? cache->near.pairs : cache->candidates;
+    return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(), c.point_triangle,
+                             c.edge_edge, {}, limiting, lanes);
+  }
   return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(), {}, limiting, lanes);
 }
 

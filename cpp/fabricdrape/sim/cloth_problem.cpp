@@ -113,7 +113,7 @@ double ClothProblem::total_energy_J(const SimTK::State& s,
                                     double& scale_J) const {
   const SelfContactCandidateCache* cache = scene_.cloth().self_candidate_cache(s);
   const ClothEnergies e =
-      scene_.model().energies(x, obstacles, cache ? &cache->candidates : nullptr,
+      scene_.model().energies(x, obstacles, cache ? &cache->near.pairs : nullptr,
                               scene_.cloth().lanes());
   const double kinetic_J = 0.5 * v.cwiseProduct(masses3_).dot(v);
   scale_J = kinetic_J + e.membrane_J + e.bending_J + std::abs(e.contact_J) +
@@ -208,7 +208,7 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
   if (model.self_contact() && !model.self_contact_dissipation()) {
     const SelfContactCandidateCache* cache = scene_.cloth().self_candidate_cache(work_);
     if (cache)
-      self_hessian.emplace(*model.self_contact(), x, cache->candidates,
+      self_hessian.emplace(*model.self_contact(), x, cache->near.pairs,
                            SelfContactWork::What::hessian, true);
   }
   const auto membrane = [&] {

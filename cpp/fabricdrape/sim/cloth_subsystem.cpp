@@ -67,10 +67,11 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     self->update_candidates(xs, c, lanes_.get());
     return &c;
   }
-  // Self-contact candidates valid at the positions of `s`, or null without self-collision.
+  // Self-contact candidates valid at the positions of `s` (the near ones,
+  // near_candidates.hpp), or null without self-collision.
   const SelfContactCandidates* self_candidates(const SimTK::State& s) const {
     const SelfContactCandidateCache* c = self_cache(s);
-    return c ? &c->candidates : nullptr;
+    return c ? &c->near.pairs : nullptr;
   }
 
   Eigen::Map<const Eigen::VectorXd> x(const SimTK::State& s) const { return view(getZ(s), 0, n()); }
