@@ -77,10 +77,10 @@ void refresh_near(NearCandidates& near, const SelfContactCandidates& all,
                   const Eigen::Ref<const Eigen::VectorXd>& x, double reach_m, TaskPair* lanes) {
   if (!(near.slack_m > 0) || !std::isfinite(near.slack_m))
     throw InvalidInput("NearCandidates",
-                       {{"slack_m", std::to_string(near.slack_m), "must be finite and > 0 (m)"}});
+                       {{"slack_m", format_number(near.slack_m), "must be finite and > 0 (m)"}});
   if (!(reach_m >= 0) || !std::isfinite(reach_m))
     throw InvalidInput("refresh_near",
-                       {{"reach_m", std::to_string(reach_m), "must be finite and >= 0 (m)"}});
+                       {{"reach_m", format_number(reach_m), "must be finite and >= 0 (m)"}});
   const double R = reach_m + near.slack_m, R2 = R * R;
   const size_t npt = all.point_triangle.size(), n = npt + all.edge_edge.size();
   // Candidates [first, last) of the point-triangle pairs followed by the edge-edge pairs,

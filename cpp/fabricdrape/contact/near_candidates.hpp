@@ -6,7 +6,7 @@
 // cell, so every node and edge of the neighbouring cells is a candidate, tens of millimetres
 // away. At Example 1's Verlet rebuilds (50 x 50 nodes, 2 s, with self-collision,
 // 2026-12-24) the list held 3,000-10,000 point-triangle and 9,000-35,000 edge-edge
-// candidates, of which 4-16 % were within reach + 3 mm; every force, Jacobian, energy and
+// candidates, of which 2-16 % were within reach + 3 mm; every force, Jacobian, energy and
 // CCD pass went through all of them.
 //
 // Validity: a displacement bound with the common translation removed. The distance d of
