@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <vector>
 
@@ -35,41 +36,36 @@ double max_offset2(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Vect
   return m;
 }
 
-bool usable(const NearCandidates& near, double reach_m, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  return near.reach_m == reach_m && near.refreshes > 0 && x.size() == near.x_ref_m.size() &&
-         x.size() % 3 == 0 && x.allFinite();
-}
-
-// 2 D < slack with D^2 = max_offset2, slack reduced by a relative 1e-9 for rounding.
-bool within_slack(const NearCandidates& near, double max_offset2_m2) {
+// True when 2 D(c) < slack at every state of `xs` for one c, the centre of the common box of
+// their displacements (the slack reduced by a relative 1e-9 for rounding), and every state
+// is finite and of the refresh's size.
+bool covered(const NearCandidates& near, double reach_m,
+             std::initializer_list<const Eigen::Ref<const Eigen::VectorXd>*> xs) {
+  if (near.reach_m != reach_m || near.refreshes == 0) return false;
+  for (const auto* x : xs)
+    if (x->size() != near.x_ref_m.size() || x->size() % 3 != 0 || !x->allFinite()) return false;
+  if (near.x_ref_m.size() == 0) return true;
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(inf), hi = Eigen::Vector3d::Constant(-inf);
+  for (const auto* x : xs) displacement_box(*x, near.x_ref_m, lo, hi);
+  const Eigen::Vector3d c = 0.5 * (lo + hi);
   const double half = 0.5 * near.slack_m * (1.0 - 1e-9);
-  return max_offset2_m2 < half * half;
+  for (const auto* x : xs)
+    if (!(max_offset2(*x, near.x_ref_m, c) < half * half)) return false;
+  return true;
 }
 
 }  // namespace
 
 bool near_covers(const NearCandidates& near, double reach_m,
                  const Eigen::Ref<const Eigen::VectorXd>& x) {
-  if (!usable(near, reach_m, x)) return false;
-  const double inf = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(inf), hi = Eigen::Vector3d::Constant(-inf);
-  displacement_box(x, near.x_ref_m, lo, hi);
-  if (x.size() == 0) return true;
-  return within_slack(near, max_offset2(x, near.x_ref_m, 0.5 * (lo + hi)));
+  return covered(near, reach_m, {&x});
 }
 
 bool near_covers_path(const NearCandidates& near, double reach_m,
                       const Eigen::Ref<const Eigen::VectorXd>& x0,
                       const Eigen::Ref<const Eigen::VectorXd>& x1) {
-  if (!usable(near, reach_m, x0) || !usable(near, reach_m, x1)) return false;
-  if (x0.size() == 0) return true;
-  const double inf = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(inf), hi = Eigen::Vector3d::Constant(-inf);
-  displacement_box(x0, near.x_ref_m, lo, hi);
-  displacement_box(x1, near.x_ref_m, lo, hi);
-  const Eigen::Vector3d c = 0.5 * (lo + hi);
-  return within_slack(near, std::max(max_offset2(x0, near.x_ref_m, c),
-                                     max_offset2(x1, near.x_ref_m, c)));
+  return covered(near, reach_m, {&x0, &x1});
 }
 
 void refresh_near(NearCandidates& near, const SelfContactCandidates& all,

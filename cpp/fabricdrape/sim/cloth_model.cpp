@@ -199,9 +199,9 @@ double ClothModel::self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x
   // segment while its nodes stay close enough to where they were refreshed; a pair beyond
   // reach all along cannot come within the thickness.
   if (cache && covers(*cache, x0) && covers(*cache, x1)) {
-    const double reach = self_contact_->thickness_m() + self_contact_->dhat_m();
-    const SelfContactCandidates& c =
-        near_covers_path(cache->near, reach, x0, x1) ? cache->near.pairs : cache->candidates;
+    const SelfContactCandidates& c = near_covers_path(cache->near, cache->reach_m, x0, x1)
+                                         ? cache->near.pairs
+                                         : cache->candidates;
     return max_safe_fraction(mesh_, x0, x1, self_contact_->thickness_m(), c.point_triangle,
                              c.edge_edge, {}, limiting, lanes);
   }
