@@ -5,10 +5,13 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <utility>
 #include <vector>
 
 namespace fabricdrape {
+
+class TaskPair;
 
 /// A closed axis-aligned box [lo, hi] (m). An empty box has some lo > hi.
 struct Aabb {
@@ -23,6 +26,16 @@ struct Aabb {
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
+  }
+  /// True when the closed boxes meet (touching counts); false when either is empty.
+  bool overlaps(const Aabb& o) const {
+    return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all() &&
+           (lo.array() <= hi.array()).all() && (o.lo.array() <= o.hi.array()).all();
+  }
+  /// True when o lies inside this box (an empty o lies in any box).
+  bool contains(const Aabb& o) const {
+    return (o.lo.array() > o.hi.array()).any() ||
+           ((lo.array() <= o.lo.array()).all() && (o.hi.array() <= hi.array()).all());
   }
   /// Inflates the box by r (m) on every side.
   void inflate(double r) {
@@ -39,5 +52,13 @@ void overlapping_box_pairs(const std::vector<Aabb>& a, const std::vector<Aabb>& 
 /// Every (i, j), i < j, such that boxes[i] and boxes[j] intersect, each pair once; `out`
 /// is cleared first.
 void overlapping_box_pairs(const std::vector<Aabb>& boxes, std::vector<std::pair<int, int>>& out);
+
+/// The same pairs as the self version above, found in two halves side by side with `lanes`
+/// (serially when null): the boxes are split at the median of their centres along the axis
+/// where the centres spread most; out[0] gets the pairs within the lower half and the pairs
+/// across the cut, out[1] those within the upper half. Each pair (i < j) is in exactly one
+/// list, and the lists do not depend on `lanes`.
+void overlapping_box_pairs(const std::vector<Aabb>& boxes,
+                           std::array<std::vector<std::pair<int, int>>, 2>& out, TaskPair* lanes);
 
 }  // namespace fabricdrape

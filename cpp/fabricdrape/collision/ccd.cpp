@@ -8,6 +8,7 @@
 #include "fabricdrape/collision/box_broad_phase.hpp"
 #include "fabricdrape/collision/distance_bound.hpp"
 #include "fabricdrape/collision/primitive_distance.hpp"
+#include "fabricdrape/collision/primitive_pairs.hpp"
 #include "fabricdrape/common/error.hpp"
 
 namespace fabricdrape {
@@ -262,22 +263,8 @@ double max_safe_fraction(const ClothMesh& mesh, const Eigen::Ref<const Eigen::Ve
     }
     eb[e].inflate(r);
   }
-  // The two broad phases side by side with `lanes` (each fills its own list).
   std::vector<std::array<int, 2>> pt, ee;
-  run_pair(
-      lanes,
-      [&] {
-        std::vector<std::pair<int, int>> pairs;
-        overlapping_box_pairs(vb, fb, pairs);
-        pt.reserve(pairs.size());
-        for (const auto& [v, f] : pairs) pt.push_back({v, f});
-      },
-      [&] {
-        std::vector<std::pair<int, int>> pairs;
-        overlapping_box_pairs(eb, pairs);
-        ee.reserve(pairs.size());
-        for (const auto& [a, b] : pairs) ee.push_back({a, b});
-      });
+  overlapping_primitive_pairs(F, E, PrimitiveOwners(mesh), vb, eb, fb, pt, ee, lanes);
   return trace_pairs(mesh, x0, x1, min_separation_m, pt, ee, options, limiting, lanes);
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "fabricdrape/collision/box_broad_phase.hpp"
+#include "fabricdrape/collision/primitive_pairs.hpp"
 #include "fabricdrape/collision/distance_bound.hpp"
 #include "fabricdrape/collision/point_triangle.hpp"
 #include "fabricdrape/collision/primitive_distance.hpp"
@@ -25,7 +26,7 @@ std::string num(double x) { return format_number(x); }
 
 SelfContactBarrier::SelfContactBarrier(const ClothMesh& mesh, Eigen::VectorXd node_mass_kg,
                                        SelfContactParameters params)
-    : F_(mesh.triangles()), E_(mesh.edges()), mass_(std::move(node_mass_kg)), params_(params) {
+    : F_(mesh.triangles()), E_(mesh.edges()), owners_(mesh), mass_(std::move(node_mass_kg)), params_(params) {
   ViolationList vl("SelfContactBarrier");
   if (mass_.size() != mesh.num_nodes())
     vl.add("node_mass_kg", "size " + std::to_string(mass_.size()),
@@ -163,25 +164,8 @@ void SelfContactBarrier::candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
     eb[e].extend(x.segment<3>(3 * E_(e, 1)));
     eb[e].inflate(r);
   }
-  // The two broad phases side by side with `lanes` (each fills its own list).
-  run_pair(
-      lanes,
-      [&] {
-        std::vector<std::pair<int, int>> pairs;
-        overlapping_box_pairs(vb, fb, pairs);
-        out.point_triangle.reserve(pairs.size());
-        for (const auto& [v, f] : pairs)
-          if (F_(f, 0) != v && F_(f, 1) != v && F_(f, 2) != v) out.point_triangle.push_back({v, f});
-      },
-      [&] {
-        std::vector<std::pair<int, int>> pairs;
-        overlapping_box_pairs(eb, pairs);
-        out.edge_edge.reserve(pairs.size());
-        for (const auto& [a, b] : pairs) {
-          const int a0 = E_(a, 0), a1 = E_(a, 1), b0 = E_(b, 0), b1 = E_(b, 1);
-          if (a0 != b0 && a0 != b1 && a1 != b0 && a1 != b1) out.edge_edge.push_back({a, b});
-        }
-      });
+  overlapping_primitive_pairs(F_, E_, owners_, vb, eb, fb, out.point_triangle, out.edge_edge,
+                              lanes);
 }
 
 template <class Fn>

@@ -66,6 +66,7 @@
 
 #include "fabricdrape/common/task_pair.hpp"
 #include "fabricdrape/cloth/cloth_mesh.hpp"
+#include "fabricdrape/collision/primitive_pairs.hpp"
 #include "fabricdrape/contact/contact_barrier.hpp"
 #include "fabricdrape/contact/near_candidates.hpp"
 #include "fabricdrape/contact/self_contact_candidates.hpp"
@@ -272,6 +273,7 @@ class SelfContactBarrier : public EnergyTerm {
 
   Eigen::MatrixX3i F_;
   Eigen::MatrixX2i E_;
+  PrimitiveOwners owners_;  // for the broad phase over triangles (primitive_pairs.hpp)
   Eigen::VectorXd rest_edge_length_m_;
   Eigen::VectorXd mass_;
   SelfContactParameters params_;

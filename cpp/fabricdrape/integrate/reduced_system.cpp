@@ -89,7 +89,50 @@ std::vector<int> positions_in(const SparseMatrixD& A, const SparseMatrixD& S) {
   return at;
 }
 
+// The position of every diagonal entry in S (compressed, square), or an empty vector when
+// some diagonal entry is not stored.
+std::vector<int> diagonal_positions(const SparseMatrixD& S) {
+  std::vector<int> at(static_cast<size_t>(S.outerSize()));
+  for (Index j = 0; j < S.outerSize(); ++j) {
+    const Index* lo = S.innerIndexPtr() + S.outerIndexPtr()[j];
+    const Index* hi = S.innerIndexPtr() + S.outerIndexPtr()[j + 1];
+    const Index* d = std::lower_bound(lo, hi, j);
+    if (d == hi || *d != j) return {};
+    at[j] = static_cast<int>(d - S.innerIndexPtr());
+  }
+  return at;
+}
+
+bool same_pattern(const SparseMatrixD& S, const SparseMatrixD& T) {
+  return S.outerSize() == T.outerSize() && S.nonZeros() == T.nonZeros() &&
+         std::equal(S.outerIndexPtr(), S.outerIndexPtr() + S.outerSize() + 1,
+                    T.outerIndexPtr()) &&
+         std::equal(S.innerIndexPtr(), S.innerIndexPtr() + S.nonZeros(), T.innerIndexPtr());
+}
+
 }  // namespace
+
+// A's values when K (and C, if any) have A's pattern: one streaming pass instead of a fill
+// and three scatters (the cloth's K and C share its 1-ring block pattern,
+// block_pattern.hpp). Measured in Example 1's first second: 2.8 % of the calling thread's
+// perf samples before, 2.4-2.8 % after (the pass is bound by memory: three arrays of
+// 154,000 values at 50 x 50 nodes). map_m_: the diagonal's positions in A.
+void ReducedSystem::stream_values(const SparseMatrixD& K, const SparseMatrixD& C, double a,
+                                  double b) {
+  double* v = A_.valuePtr();
+  const double* kv = K.valuePtr();
+  const Eigen::Index nnz = A_.nonZeros();
+  // Same operation order as the scatter below ((0 + M) - a C - b K), so bit for bit equal.
+  const double* cv = C.nonZeros() > 0 ? C.valuePtr() : nullptr;
+  if (cv)
+    for (Eigen::Index k = 0; k < nnz; ++k) v[k] = -a * cv[k] - b * kv[k];
+  else
+    for (Eigen::Index k = 0; k < nnz; ++k) v[k] = -b * kv[k];
+  for (size_t k = 0; k < map_m_.size(); ++k) {
+    const int d = map_m_[k];
+    v[d] = (cv ? M_.valuePtr()[k] - a * cv[d] : M_.valuePtr()[k]) - b * kv[d];
+  }
+}
 
 void ReducedSystem::assemble(const SparseMatrixD& K, const SparseMatrixD& C, double a, double b) {
   const bool has_c = C.nonZeros() > 0;
@@ -115,23 +158,7 @@ void ReducedSystem::assemble(const SparseMatrixD& K, const SparseMatrixD& C, dou
     maps_valid_ = true;
   }
   if (repeated && same_as_a_) {
-    // One streaming pass instead of a fill and three scatters (the cloth's K and C share
-    // its 1-ring block pattern, block_pattern.hpp). Measured in Example 1's first second:
-    // 2.8 % of the calling thread's perf samples before, 2.4-2.8 % after (the pass is
-    // bound by memory: three arrays of 154,000 values at 50 x 50 nodes).
-    double* v = A_.valuePtr();
-    const double* kv = K.valuePtr();
-    const Eigen::Index nnz = A_.nonZeros();
-    // Same operation order as the scatter below ((0 + M) - a C - b K), so bit for bit equal.
-    const double* cv = has_c ? C.valuePtr() : nullptr;
-    if (cv)
-      for (Eigen::Index k = 0; k < nnz; ++k) v[k] = -a * cv[k] - b * kv[k];
-    else
-      for (Eigen::Index k = 0; k < nnz; ++k) v[k] = -b * kv[k];
-    for (size_t k = 0; k < map_m_.size(); ++k) {
-      const int d = map_m_[k];
-      v[d] = (cv ? M_.valuePtr()[k] - a * cv[d] : M_.valuePtr()[k]) - b * kv[d];
-    }
+    stream_values(K, C, a, b);
     return;
   }
   if (repeated) {
@@ -142,14 +169,28 @@ void ReducedSystem::assemble(const SparseMatrixD& K, const SparseMatrixD& C, dou
     for (size_t k = 0; k < map_k_.size(); ++k) v[map_k_[k]] -= b * K.valuePtr()[k];
     return;
   }
-  // Sparse sums keep the union of the patterns (explicit zeros are not pruned), so the
-  // pattern of A only changes when that of K or C does.
-  if (has_c)
-    A_ = M_ - a * C - b * K;
-  else
-    A_ = M_ - b * K;
-  A_.makeCompressed();
-  maps_valid_ = false;
+  // A new pattern. When C is empty or has K's pattern, and K stores every diagonal entry (the
+  // cloth's 1-ring block pattern does), A has K's pattern: it is copied and the values
+  // streamed as above, and the maps are known at once. Eigen's general sparse sum, which
+  // merges three patterns, was 2.5 % of Example 1's perf samples with self-collision (where
+  // contact pairs change the pattern at 60 % of the factorisations).
+  map_m_ = K.isCompressed() && (!has_c || (C.isCompressed() && same_pattern(C, K)))
+               ? diagonal_positions(K)
+               : std::vector<int>();
+  if (!map_m_.empty() || K.rows() == 0) {
+    A_ = K;
+    stream_values(K, C, a, b);
+    maps_valid_ = same_as_a_ = true;
+  } else {
+    // Sparse sums keep the union of the patterns (explicit zeros are not pruned), so the
+    // pattern of A only changes when that of K or C does.
+    if (has_c)
+      A_ = M_ - a * C - b * K;
+    else
+      A_ = M_ - b * K;
+    A_.makeCompressed();
+    maps_valid_ = false;
+  }
   patterns_seen_ = K.isCompressed() && (!has_c || C.isCompressed());
   if (!patterns_seen_) return;
   const auto copy = [](const SparseMatrixD& S, std::vector<Index>& outer, std::vector<Index>& inner) {

@@ -54,6 +54,7 @@ class FABRICDRAPE_CVODE_API ReducedSystem {
   // scattered through cached index maps instead of Eigen's sparse sum, which merges the
   // three patterns again each time (measured at 4 % of an Example 1 run).
   void assemble(const SparseMatrixD& K, const SparseMatrixD& C, double a, double b);
+  void stream_values(const SparseMatrixD& K, const SparseMatrixD& C, double a, double b);
   void update_pattern_id();
   bool needs_analysis(Solver s) const;
   void mark_analysed(Solver s);

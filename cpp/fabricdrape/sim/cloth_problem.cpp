@@ -8,6 +8,7 @@
 
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/contact/self_contact_work.hpp"
+#include "fabricdrape/sim/outside_entries.hpp"
 
 namespace fabricdrape {
 
@@ -56,15 +57,6 @@ constexpr const char* kOutside =
     "a node within an obstacle's contact offset, a cloth or body-vertex gap <= 0, or a "
     "non-finite value";
 
-// M += (S + S^T) / 2 for the triplets S (in range; entries outside the mesh's block pattern,
-// such as the self-contact pairs', which couple distant nodes).
-void add_symmetric_part(const Triplets& S_triplets, Eigen::SparseMatrix<double>& M) {
-  if (S_triplets.empty()) return;
-  Eigen::SparseMatrix<double> S(M.rows(), M.cols());
-  S.setFromTriplets(S_triplets.begin(), S_triplets.end());
-  const Eigen::SparseMatrix<double> St = S.transpose();
-  M += 0.5 * (S + St);
-}
 }  // namespace
 
 bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
@@ -232,8 +224,8 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
     // Two passes over 150,000 values each at 50 x 50 nodes, side by side.
     run_pair(scene_.cloth().lanes(), [&] { pattern_.symmetrize(K); },
              [&] { pattern_.symmetrize(C); });
-    add_symmetric_part(outside_, K);
-    add_symmetric_part(outside_C_, C);  // the self-contact pairs' damping and friction
+    // The self-contact pairs' stiffness, damping and friction, on one pattern for K and C.
+    add_outside_entries(outside_, outside_C_, K, C);
     return ForceStatus::ok;
   }
   scene_.cloth().calc_jacobians(work_, K_, C_, JacobianKind::newton);

@@ -75,6 +75,10 @@ TEST(ReducedSystem, RepeatedPatternsChangedPatternsAndNoDampingMatchADenseSolve)
       {nsd_matrix(nodes, contact, 6), SparseMatrixD(), 1e-3, 1e-6},  // no C
       {nsd_matrix(nodes, contact, 9), SparseMatrixD(), 2e-3, 4e-6},
       {nsd_matrix(nodes, contact, 10), C, 1e-3, 1e-6},         // C back
+      // K and C share a new pattern (A's is then copied from K), twice, then a smaller one
+      {nsd_matrix(nodes, contact, 11), nsd_matrix(nodes, contact, 12), 1e-3, 1e-6},
+      {nsd_matrix(nodes, contact, 13), nsd_matrix(nodes, contact, 14), 2e-3, 4e-6},
+      {nsd_matrix(nodes, none, 15), nsd_matrix(nodes, none, 16), 5e-4, 2.5e-7},
   };
   for (size_t k = 0; k < steps.size(); ++k) {
     const Step& s = steps[k];
