@@ -28,7 +28,7 @@ PrimitiveOwners::PrimitiveOwners(const ClothMesh& mesh) {
     item.resize(start[nf]);
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (size_t i = 0; i < owner.size(); ++i)
-      if (owner[i] >= 0) item[fill[owner[i]]++] = static_cast<int>(i);  // each is: ClothMesh
+      if (owner[i] >= 0) item[fill[owner[i]]++] = static_cast<int>(i);
   };
   group(node_owner, node_start, node);
   group(edge_owner, edge_start, edge);
@@ -63,22 +63,24 @@ void check_boxes(const Eigen::MatrixX3i& F, const Eigen::MatrixX2i& E,
     vl.add("node_box", "size " + std::to_string(node_box.size()),
            "must have one box per node (" + std::to_string(nv) + ")");
   vl.throw_if_any();
-  const auto fail = [&](const std::string& field, const std::string& rule) {
-    throw InvalidInput(where, {{field, "not inside", rule}});
+  const auto fail = [&](const std::string& field, const char* value, const std::string& rule) {
+    throw InvalidInput(where, {{field, value, rule}});
   };
   for (size_t i = 0; i < node_box.size(); ++i)
-    if (is_empty(node_box[i])) fail("node_box[" + std::to_string(i) + "]", "must not be empty");
+    if (is_empty(node_box[i]))
+      fail("node_box[" + std::to_string(i) + "]", "empty", "must hold its node");
   for (size_t i = 0; i < edge_box.size(); ++i)
-    if (is_empty(edge_box[i])) fail("edge_box[" + std::to_string(i) + "]", "must not be empty");
+    if (is_empty(edge_box[i]))
+      fail("edge_box[" + std::to_string(i) + "]", "empty", "must hold its edge");
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const Aabb& t = triangle_box[f];
     for (int p = owners.node_start[f]; p < owners.node_start[f + 1]; ++p)
       if (!t.contains(node_box[owners.node[p]]))
-        fail("node_box[" + std::to_string(owners.node[p]) + "]",
+        fail("node_box[" + std::to_string(owners.node[p]) + "]", "outside its owner's",
              "must lie in triangle_box[" + std::to_string(f) + "] (its owner)");
     for (int p = owners.edge_start[f]; p < owners.edge_start[f + 1]; ++p)
       if (!t.contains(edge_box[owners.edge[p]]))
-        fail("edge_box[" + std::to_string(owners.edge[p]) + "]",
+        fail("edge_box[" + std::to_string(owners.edge[p]) + "]", "outside its owner's",
              "must lie in triangle_box[" + std::to_string(f) + "] (its owner)");
   }
 }

@@ -95,23 +95,20 @@ TEST(PrimitivePairs, BoxesThatBreakTheOwnershipRuleOrTheCountsAreNamed) {
   const ClothMesh mesh = make_rectangle(0.1, 0.1, 4, 4);
   const PrimitiveOwners owners(mesh);
   const Eigen::VectorXd x = crumple(mesh, 5, 1e-3);
-  Pairs pt, ee;
+  const auto expect_named = [&](const Boxes& b, const std::string& field) {
+    Pairs pt, ee;
+    try {
+      overlapping_primitive_pairs(mesh.triangles(), mesh.edges(), owners, b.node, b.edge,
+                                  b.triangle, pt, ee, nullptr);
+      ADD_FAILURE() << "expected InvalidInput naming " << field;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
   Boxes b = boxes_of(mesh, x, 1e-3);
   b.node[5].inflate(1e-3);  // now larger than its owner's box
-  try {
-    overlapping_primitive_pairs(mesh.triangles(), mesh.edges(), owners, b.node, b.edge,
-                                b.triangle, pt, ee, nullptr);
-    FAIL() << "expected InvalidInput";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("node_box[5]"), std::string::npos) << e.what();
-  }
+  expect_named(b, "node_box[5]");
   b = boxes_of(mesh, x, 1e-3);
   b.edge.pop_back();
-  try {
-    overlapping_primitive_pairs(mesh.triangles(), mesh.edges(), owners, b.node, b.edge,
-                                b.triangle, pt, ee, nullptr);
-    FAIL() << "expected InvalidInput";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("edge_box"), std::string::npos) << e.what();
-  }
+  expect_named(b, "edge_box");
 }
