@@ -104,9 +104,12 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
     throw InvalidInput("SelfContactCandidateCache",
                        {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
   const double reach = params_.thickness_m + params_.dhat_m;
+  if (cache.reach_m == reach && cache.x_last_m.size() == x.size() && cache.x_last_m == x)
+    return;  // checked at these very positions (NaN never compares equal)
   if (cache.reach_m == reach && covers(cache, x)) {
     if (!near_covers(cache.near, reach, x))
       refresh_near(cache.near, cache.candidates, F_, E_, x, reach, lanes);
+    cache.x_last_m = x;
     return;
   }
   candidates(x, cache.candidates, cache.margin_m, lanes);
@@ -123,6 +126,7 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
   }
   ++cache.rebuilds;
   refresh_near(cache.near, cache.candidates, F_, E_, x, reach, lanes);
+  cache.x_last_m = x;
 }
 
 bool SelfContactBarrier::admissible(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -124,6 +124,10 @@ struct SelfContactCandidateCache {
   /// The candidates that can come within reach before the nodes move much (near_candidates.hpp),
   /// kept valid by update_candidates() beside `candidates`: the narrow phases read these.
   NearCandidates near;
+  /// The positions of the last update_candidates() call (3 #V, m), which both lists cover:
+  /// a repeated call at the same positions returns at once, and covers() need not be asked
+  /// about them.
+  Eigen::VectorXd x_last_m;
 };
 
 /// True when the cache's candidates are valid at x (3 #V, m): x is finite, of the size the

@@ -222,7 +222,12 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
     dst_.swap(wdst);
   }
 
-  Lx_.assign(kBlock * Li_.size(), 0.0);
+  // Not zeroed as a whole (8 MB for Example 1 with self-contact pairs, 1 % of its perf
+  // samples): the numeric phase writes every off-diagonal block whole, padding included
+  // (kernels_.scale), before anything reads it; of a diagonal block only the lower triangle
+  // is written and read, the rest is zeroed here.
+  Lx_.resize(kBlock * Li_.size());
+  for (int j = 0; j < nn; ++j) std::fill_n(Lx_.data() + kBlock * Lp_[j], kBlock, 0.0);
   Dinv_.assign(9 * static_cast<size_t>(nn), 0.0);
   W_.assign(kBlock * static_cast<size_t>(nn), 0.0);
   W1_.assign(kBlock * static_cast<size_t>(nn), 0.0);

@@ -82,6 +82,9 @@ TEST(NearCandidates, NearPairsGiveTheFullListsBarrierWhileTheyCover) {
     EXPECT_EQ(cache.near.refreshes, before + 1);
     EXPECT_TRUE(near_covers(cache.near, reach, x));
     matches_fresh(x);
+    B.update_candidates(x, cache);  // the same positions again: nothing to redo
+    EXPECT_EQ(cache.near.refreshes, before + 1);
+    EXPECT_TRUE(cache.x_last_m == x);
     ++refreshed;
   }
   EXPECT_EQ(refreshed, 3);
