@@ -6,10 +6,10 @@
 #include <limits>
 
 #include "fabricdrape/collision/box_broad_phase.hpp"
-#include "fabricdrape/collision/primitive_pairs.hpp"
 #include "fabricdrape/collision/distance_bound.hpp"
 #include "fabricdrape/collision/point_triangle.hpp"
 #include "fabricdrape/collision/primitive_distance.hpp"
+#include "fabricdrape/collision/primitive_pairs.hpp"
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/common/small_matrix.hpp"
 #include "fabricdrape/contact/distance2_barrier.hpp"
@@ -26,7 +26,11 @@ std::string num(double x) { return format_number(x); }
 
 SelfContactBarrier::SelfContactBarrier(const ClothMesh& mesh, Eigen::VectorXd node_mass_kg,
                                        SelfContactParameters params)
-    : F_(mesh.triangles()), E_(mesh.edges()), owners_(mesh), mass_(std::move(node_mass_kg)), params_(params) {
+    : F_(mesh.triangles()),
+      E_(mesh.edges()),
+      owners_(mesh),
+      mass_(std::move(node_mass_kg)),
+      params_(params) {
   ViolationList vl("SelfContactBarrier");
   if (mass_.size() != mesh.num_nodes())
     vl.add("node_mass_kg", "size " + std::to_string(mass_.size()),

@@ -174,9 +174,9 @@ void ReducedSystem::assemble(const SparseMatrixD& K, const SparseMatrixD& C, dou
   // streamed as above, and the maps are known at once. Eigen's general sparse sum, which
   // merges three patterns, was 2.5 % of Example 1's perf samples with self-collision (where
   // contact pairs change the pattern at 60 % of the factorisations).
-  map_m_ = K.isCompressed() && (!has_c || (C.isCompressed() && same_pattern(C, K)))
-               ? diagonal_positions(K)
-               : std::vector<int>();
+  const bool shared = K.rows() == M_.rows() && K.cols() == M_.cols() && K.isCompressed() &&
+                      (!has_c || (C.isCompressed() && same_pattern(C, K)));
+  map_m_ = shared ? diagonal_positions(K) : std::vector<int>();
   if (!map_m_.empty() || K.rows() == 0) {
     A_ = K;
     stream_values(K, C, a, b);
