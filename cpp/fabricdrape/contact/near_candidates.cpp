@@ -49,7 +49,7 @@ bool covered(const NearCandidates& near, double reach_m,
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(inf), hi = Eigen::Vector3d::Constant(-inf);
   for (const auto* x : xs) displacement_box(*x, near.x_ref_m, lo, hi);
   const Eigen::Vector3d c = 0.5 * (lo + hi);
-  const double half = 0.5 * near.slack_m * (1.0 - 1e-9);
+  const double half = 0.5 * std::min(near.slack_m, near.refreshed_slack_m) * (1.0 - 1e-9);
   for (const auto* x : xs)
     if (!(max_offset2(*x, near.x_ref_m, c) < half * half)) return false;
   return true;
@@ -108,6 +108,7 @@ void refresh_near(NearCandidates& near, const SelfContactCandidates& all,
                               second.edge_edge.end());
   near.x_ref_m = x;
   near.reach_m = reach_m;
+  near.refreshed_slack_m = near.slack_m;
   ++near.refreshes;
 }
 

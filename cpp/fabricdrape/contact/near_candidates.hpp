@@ -32,6 +32,9 @@ namespace fabricdrape {
 struct NearCandidates {
   double slack_m = 3e-3;     ///< > 0: larger = rarer refreshes, more pairs
   double reach_m = 0.0;      ///< the reach it was refreshed for, m (0: never refreshed)
+  /// The slack it was refreshed with, m: the coverage tests use the smaller of this and
+  /// slack_m, so raising slack_m takes effect at the next refresh, never before.
+  double refreshed_slack_m = 0.0;
   Eigen::VectorXd x_ref_m;   ///< positions of the last refresh (3 #V, m)
   SelfContactCandidates pairs;
   long refreshes = 0;        ///< refreshes so far
@@ -39,7 +42,8 @@ struct NearCandidates {
 
 /// True when `near`, refreshed for `reach_m`, holds every pair of its broad-phase list that
 /// is within reach at x (3 #V, m): x is finite and of the refresh's size and 2 D(c) < slack
-/// (header comment; 1e-9 relative of slack is kept back for rounding).
+/// (the smaller of slack_m and refreshed_slack_m; header comment; 1e-9 relative of it is
+/// kept back for rounding).
 bool near_covers(const NearCandidates& near, double reach_m,
                  const Eigen::Ref<const Eigen::VectorXd>& x);
 

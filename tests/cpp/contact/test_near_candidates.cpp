@@ -127,6 +127,14 @@ TEST(NearCandidates, TheDisplacementBoundHoldsAtItsEdge) {
   EXPECT_LT(B.min_gap_m(outside), B.dhat_m());  // a pair within reach: the list is stale
   EXPECT_TRUE(near_covers_path(cache.near, reach, x, inside));
   EXPECT_FALSE(near_covers_path(cache.near, reach, x, outside));
+  // A slack raised after the refresh changes nothing until the next one: the pairs were
+  // chosen with the old slack. A lowered one applies at once.
+  cache.near.slack_m = 5.0 * slack;
+  EXPECT_FALSE(near_covers(cache.near, reach, outside));
+  EXPECT_FALSE(near_covers_path(cache.near, reach, x, outside));
+  cache.near.slack_m = 0.5 * slack;
+  EXPECT_FALSE(near_covers(cache.near, reach, inside));
+  cache.near.slack_m = slack;
   B.update_candidates(outside, cache);
   EXPECT_EQ(cache.near.refreshes, 2);
   EXPECT_FALSE(cache.near.pairs.point_triangle.empty());
