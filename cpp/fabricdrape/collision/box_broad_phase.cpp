@@ -37,15 +37,11 @@ Box to_box(const Aabb& b, int id) {
   return Box(lo, hi, id);
 }
 
-bool empty(const Aabb& b) {
-  return b.lo.x() > b.hi.x() || b.lo.y() > b.hi.y() || b.lo.z() > b.hi.z();
-}
-
 void to_boxes(const std::vector<Aabb>& in, std::vector<Box>& out) {
   out.clear();
   out.reserve(in.size());
   for (size_t i = 0; i < in.size(); ++i)
-    if (!empty(in[i])) out.push_back(to_box(in[i], static_cast<int>(i)));  // empty: meets nothing
+    if (!in[i].empty()) out.push_back(to_box(in[i], static_cast<int>(i)));  // empty: meets nothing
 }
 
 // Appends every overlapping pair within `bx` as (min id, max id).
@@ -86,7 +82,7 @@ void overlapping_box_pairs(const std::vector<Aabb>& boxes,
   std::vector<int> ids;
   ids.reserve(boxes.size());
   for (size_t i = 0; i < boxes.size(); ++i)
-    if (!empty(boxes[i])) ids.push_back(static_cast<int>(i));
+    if (!boxes[i].empty()) ids.push_back(static_cast<int>(i));
   if (ids.size() < 2) return;
   // The cut: the median centre along the axis of widest centre spread.
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());

@@ -27,15 +27,16 @@ struct Aabb {
       hi = hi.cwiseMax(p);
     }
   }
+  /// True when some lo > hi (the box holds no point).
+  bool empty() const { return (lo.array() > hi.array()).any(); }
   /// True when the closed boxes meet (touching counts); false when either is empty.
   bool overlaps(const Aabb& o) const {
-    return (lo.array() <= o.hi.array()).all() && (o.lo.array() <= hi.array()).all() &&
-           (lo.array() <= hi.array()).all() && (o.lo.array() <= o.hi.array()).all();
+    return !empty() && !o.empty() && (lo.array() <= o.hi.array()).all() &&
+           (o.lo.array() <= hi.array()).all();
   }
   /// True when o lies inside this box (an empty o lies in any box).
   bool contains(const Aabb& o) const {
-    return (o.lo.array() > o.hi.array()).any() ||
-           ((lo.array() <= o.lo.array()).all() && (o.hi.array() <= hi.array()).all());
+    return o.empty() || ((lo.array() <= o.lo.array()).all() && (o.hi.array() <= hi.array()).all());
   }
   /// Inflates the box by r (m) on every side.
   void inflate(double r) {

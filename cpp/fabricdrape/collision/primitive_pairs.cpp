@@ -36,12 +36,12 @@ PrimitiveOwners::PrimitiveOwners(const ClothMesh& mesh) {
 
 namespace {
 
+// Aabb::overlaps() without its emptiness tests: check_boxes() refuses empty node and edge
+// boxes, and the broad phase reports no empty triangle box.
 bool meet(const Aabb& a, const Aabb& b) {
   return a.lo.x() <= b.hi.x() && b.lo.x() <= a.hi.x() && a.lo.y() <= b.hi.y() &&
          b.lo.y() <= a.hi.y() && a.lo.z() <= b.hi.z() && b.lo.z() <= a.hi.z();
 }
-
-bool is_empty(const Aabb& b) { return (b.lo.array() > b.hi.array()).any(); }
 
 void check_boxes(const Eigen::MatrixX3i& F, const Eigen::MatrixX2i& E,
                  const PrimitiveOwners& owners, const std::vector<Aabb>& node_box,
@@ -67,10 +67,10 @@ void check_boxes(const Eigen::MatrixX3i& F, const Eigen::MatrixX2i& E,
     throw InvalidInput(where, {{field, value, rule}});
   };
   for (size_t i = 0; i < node_box.size(); ++i)
-    if (is_empty(node_box[i]))
+    if (node_box[i].empty())
       fail("node_box[" + std::to_string(i) + "]", "empty", "must hold its node");
   for (size_t i = 0; i < edge_box.size(); ++i)
-    if (is_empty(edge_box[i]))
+    if (edge_box[i].empty())
       fail("edge_box[" + std::to_string(i) + "]", "empty", "must hold its edge");
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const Aabb& t = triangle_box[f];

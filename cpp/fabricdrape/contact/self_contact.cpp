@@ -72,7 +72,13 @@ bool span_within_margin(const SelfContactCandidateCache& cache,
 }
 }  // namespace
 
+bool updated_at(const SelfContactCandidateCache& cache,
+                const Eigen::Ref<const Eigen::VectorXd>& x) {
+  return cache.x_last_m.size() == x.size() && cache.x_last_m == x;
+}
+
 bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x) {
+  if (updated_at(cache, x)) return true;
   if (cache.x_ref_m.size() != x.size() || x.size() % 3 != 0 || !x.allFinite()) return false;
   if (x.size() == 0) return true;
   const Eigen::Index n = x.size() / 3;
@@ -108,8 +114,7 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
     throw InvalidInput("SelfContactCandidateCache",
                        {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
   const double reach = params_.thickness_m + params_.dhat_m;
-  if (cache.reach_m == reach && cache.x_last_m.size() == x.size() && cache.x_last_m == x)
-    return;  // checked at these very positions (NaN never compares equal)
+  if (cache.reach_m == reach && updated_at(cache, x)) return;  // both lists hold there
   if (cache.reach_m == reach && covers(cache, x)) {
     if (!near_covers(cache.near, reach, x))
       refresh_near(cache.near, cache.candidates, F_, E_, x, reach, lanes);

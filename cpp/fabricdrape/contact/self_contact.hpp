@@ -125,8 +125,8 @@ struct SelfContactCandidateCache {
   /// kept valid by update_candidates() beside `candidates`: the narrow phases read these.
   NearCandidates near;
   /// The positions of the last update_candidates() call (3 #V, m), which both lists cover:
-  /// a repeated call at the same positions returns at once, and covers() need not be asked
-  /// about them.
+  /// a repeated call at the same positions returns at once, and covers() is true there
+  /// without its sweeps (updated_at()).
   Eigen::VectorXd x_last_m;
 };
 
@@ -135,8 +135,13 @@ struct SelfContactCandidateCache {
 /// for a cache without its sorted orders, the displacement span along each axis is at most
 /// margin). The region where it holds is convex (an intersection of half-spaces in x), so
 /// the candidates are then valid on the whole segment between two such states too and
-/// continuous collision detection can trace them instead of running a broad phase.
+/// continuous collision detection can trace them instead of running a broad phase. True at
+/// once at the positions of the last update_candidates() (updated_at()).
 bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x);
+
+/// True when x (3 #V, m) are exactly the positions of the cache's last update_candidates(),
+/// where both its lists are valid (NaN never compares equal).
+bool updated_at(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x);
 
 /// One pair within the barrier's support (0 < gap < dhat).
 struct SelfContactPair {

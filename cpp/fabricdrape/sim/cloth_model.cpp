@@ -198,10 +198,7 @@ double ClothModel::self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x
   // Of those, the near ones (near_candidates.hpp) hold every pair within reach along the
   // segment while its nodes stay close enough to where they were refreshed; a pair beyond
   // reach all along cannot come within the thickness.
-  const auto covered = [&](const Eigen::Ref<const Eigen::VectorXd>& x) {
-    return (cache->x_last_m.size() == x.size() && cache->x_last_m == x) || covers(*cache, x);
-  };
-  if (cache && covered(x0) && covered(x1)) {
+  if (cache && covers(*cache, x0) && covers(*cache, x1)) {
     const SelfContactCandidates& c = near_covers_path(cache->near, cache->reach_m, x0, x1)
                                          ? cache->near.pairs
                                          : cache->candidates;

@@ -49,25 +49,29 @@ void add_on_union(const Eigen::SparseMatrix<double>& P, Eigen::SparseMatrix<doub
 void add_outside_entries(const Triplets& k_outside, const Triplets& c_outside,
                          Eigen::SparseMatrix<double>& K, Eigen::SparseMatrix<double>& C) {
   if (k_outside.empty() && c_outside.empty()) return;
-  // The symmetric parts, each with explicit zeros at the other's entries (so both have the
-  // union pattern): setFromTriplets sums the halves (S + S^T) / 2 and the zeros.
-  const auto symmetric_part = [&](const Triplets& own, const Triplets& other) {
+  // The symmetric part of one list: setFromTriplets sums the halves (S + S^T) / 2.
+  const auto symmetric_part = [&](const Triplets& own) {
     Triplets t;
-    t.reserve(2 * (own.size() + other.size()));
+    t.reserve(2 * own.size());
     for (const auto& e : own) {
       t.emplace_back(e.row(), e.col(), 0.5 * e.value());
       t.emplace_back(e.col(), e.row(), 0.5 * e.value());
-    }
-    for (const auto& e : other) {
-      t.emplace_back(e.row(), e.col(), 0.0);
-      t.emplace_back(e.col(), e.row(), 0.0);
     }
     Eigen::SparseMatrix<double> S(K.rows(), K.cols());
     S.setFromTriplets(t.begin(), t.end());
     return S;
   };
-  add_on_union(symmetric_part(k_outside, c_outside), K);
-  add_on_union(symmetric_part(c_outside, k_outside), C);
+  const auto zeros_like = [](Eigen::SparseMatrix<double> S) {
+    S.coeffs().setZero();
+    return S;
+  };
+  // Each gets the other's pattern as explicit zeros (small matrices), then goes into its
+  // big one: K and C leave with one pattern.
+  Eigen::SparseMatrix<double> SK = symmetric_part(k_outside), SC = symmetric_part(c_outside);
+  add_on_union(zeros_like(SC), SK);
+  add_on_union(zeros_like(SK), SC);
+  add_on_union(SK, K);
+  add_on_union(SC, C);
 }
 
 }  // namespace fabricdrape
