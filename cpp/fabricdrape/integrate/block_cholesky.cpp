@@ -177,49 +177,34 @@ void BlockCholesky::analyze_pattern(const SparseMatrixD& A) {
   }
 
   // --- map from A's stored values to L's blocks ------------------------------------------
-  // Per node of A: the positions of L's column j = inv[o] by row (at[i]), then each stored
-  // value of A's columns 3o..3o+2 in the lower block triangle finds its block in O(1).
+  // Column j of L is node o = perm_[j] of A. Walking j upwards, each stored value of A's
+  // columns 3o..3o+2 in the lower block triangle (block row i = inv[r / 3] >= j) is listed
+  // with its place in the accumulator's block i: load_column loads column j of A straight
+  // into W, so L needs no zeroing and no scatter pass before the factorisation (which ran
+  // on one thread). Every such block (i, j) is in L's pattern (A's lower pattern is in L's).
+  // The entries come out grouped by L's column, each column in A's storage order (the
+  // order a counting sort over the node order gave before), in one pass. Measured over the
+  // first second of Example 1 with self-collision (449 analyses, 2026-12-24): the map took
+  // 0.24-0.26 s against 0.52-0.63 s for the two passes (a node-order pass, then that sort).
   src_.clear();
   dst_.clear();
   src_.reserve(static_cast<size_t>(A.nonZeros() / 2 + 3 * nn));
   dst_.reserve(src_.capacity());
-  {
-    std::vector<int> at(nn, -1);
-    for (int o = 0; o < nn; ++o) {
-      const int j = inv[o];
-      for (int q = Lp_[j]; q < Lp_[j + 1]; ++q) at[Li_[q]] = q;
-      for (int lc = 0; lc < 3; ++lc) {
-        const int c = 3 * o + lc;
-        const int end = a_nnz ? a_outer[c] + a_nnz[c] : a_outer[c + 1];
-        for (int p = a_outer[c]; p < end; ++p) {
-          const int r = a_inner[p];
-          const int i = inv[r / 3], lr = r % 3;
-          if (i < j || (i == j && lr < lc)) continue;  // upper: its mirror is read
-          src_.push_back(p);
-          dst_.push_back(kBlock * at[i] + lr + kRows * lc);  // rows i >= j of column j are in L
-        }
+  col_entry_.assign(nn + 1, 0);
+  for (int j = 0; j < nn; ++j) {
+    const int o = perm_[j];
+    for (int lc = 0; lc < 3; ++lc) {
+      const int c = 3 * o + lc;
+      const int end = a_nnz ? a_outer[c] + a_nnz[c] : a_outer[c + 1];
+      for (int p = a_outer[c]; p < end; ++p) {
+        const int r = a_inner[p];
+        const int i = inv[r / 3], lr = r % 3;
+        if (i < j || (i == j && lr < lc)) continue;  // upper: its mirror is read
+        src_.push_back(p);
+        dst_.push_back(kBlock * i + lr + kRows * lc);
       }
     }
-  }
-  // The entries grouped by L's block column (a counting sort), each with its place in the
-  // accumulator: load_column loads column j of A straight into W, so L needs no zeroing
-  // and no scatter pass before the factorisation (which ran on one thread).
-  {
-    std::vector<int> block_col(Li_.size());
-    for (int j = 0; j < nn; ++j)
-      for (int p = Lp_[j]; p < Lp_[j + 1]; ++p) block_col[p] = j;
-    col_entry_.assign(nn + 1, 0);
-    for (int d : dst_) ++col_entry_[block_col[d / kBlock] + 1];
-    for (int j = 0; j < nn; ++j) col_entry_[j + 1] += col_entry_[j];
-    std::vector<int> fill(col_entry_.begin(), col_entry_.end() - 1);
-    std::vector<int> src(src_.size()), wdst(dst_.size());
-    for (size_t e = 0; e < dst_.size(); ++e) {
-      const int q = dst_[e] / kBlock, at = fill[block_col[q]]++;
-      src[at] = src_[e];
-      wdst[at] = kBlock * Li_[q] + dst_[e] % kBlock;  // the accumulator's block of row Li_[q]
-    }
-    src_.swap(src);
-    dst_.swap(wdst);
+    col_entry_[j + 1] = static_cast<int>(src_.size());
   }
 
   // Not zeroed as a whole (8 MB for Example 1 with self-contact pairs, 1 % of its perf
