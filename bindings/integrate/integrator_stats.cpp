@@ -30,6 +30,7 @@ void define_integrator_stats(py::module_& m) {
       .def_readonly("newton_backtracks", &IntegratorStats::newton_backtracks)
       .def_readonly("jacobians_at_accepted_state", &IntegratorStats::jacobians_at_accepted_state)
       .def_readonly("last_step_s", &IntegratorStats::last_step_s)
+      .def_readonly("last_order", &IntegratorStats::last_order)
       .def_readonly("current_time_s", &IntegratorStats::current_time_s)
       .def_readonly("forces_time_s", &IntegratorStats::forces_time_s)
       .def_readonly("jacobians_time_s", &IntegratorStats::jacobians_time_s)

@@ -632,6 +632,8 @@ IntegratorStats CvodeIntegrator::stats() const {
   if (CVodeGetNumErrTestFails(s.cvode, &v) == CV_SUCCESS) st.error_test_failures = v;
   double h = 0.0;
   if (st.steps > 0 && CVodeGetLastStep(s.cvode, &h) == CV_SUCCESS) st.last_step_s = h;
+  int q = 0;
+  if (st.steps > 0 && CVodeGetLastOrder(s.cvode, &q) == CV_SUCCESS) st.last_order = q;
   st.current_time_s = s.t;
   const detail::AdmissibleNewtonRecoveries rec = detail::admissible_newton_recoveries(s.nls);
   st.newton_restarts = rec.restarts - s.recoveries_at_reinit.restarts;

@@ -122,6 +122,7 @@ struct ImplicitEuler::Impl {
         t = t1;
         ++stats.steps;
         stats.last_step_s = h;
+        stats.last_order = 1;
         stats.current_time_s = t;
         problem.on_step_accepted(t, x, v);
         return;

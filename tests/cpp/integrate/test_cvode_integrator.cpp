@@ -72,6 +72,27 @@ TEST(CvodeIntegrator, HarmonicOscillatorMatchesCosSin) {
               s.nonlinear_iterations, s.nonlinear_convergence_failures, s.error_test_failures);
 }
 
+TEST(CvodeIntegrator, LastOrderIsTheBdfOrderInUse) {
+  // A smooth problem at a tight tolerance runs at a high BDF order (the error of order q
+  // falls as h^(q+1), so CVODE's order selection raises q; CVODE 6.4 User Guide, sec. 2.1);
+  // with max_order 1 it is BDF1 throughout. Before any step there is no order yet.
+  const VectorXd x0 = (VectorXd(3) << 1.0, 0.5, -0.2).finished();
+  LinearProblem p = harmonic(true);
+  CvodeIntegrator cv(p, 0.0, x0, VectorXd::Zero(3), tight());
+  EXPECT_EQ(cv.stats().last_order, 0);
+  cv.advance_to(2.0);
+  const int q = cv.stats().last_order;
+  std::printf("[ order ] last BDF order at rtol 1e-8: %d\n", q);
+  EXPECT_GE(q, 3);
+  EXPECT_LE(q, 5);
+  CvodeOptions one = tight();
+  one.max_order = 1;
+  LinearProblem p1 = harmonic(true);
+  CvodeIntegrator cv1(p1, 0.0, x0, VectorXd::Zero(3), one);
+  cv1.advance_to(0.05);
+  EXPECT_EQ(cv1.stats().last_order, 1);
+}
+
 TEST(CvodeIntegrator, DampedOscillatorMatchesAnalytic) {
   // m = 1 kg, k = 100 N/m, c = 2 N s/m: omega0 = 10 rad/s, zeta = 0.1.
   LinearProblem p(VectorXd::Ones(1), diagonal({100.0}), diagonal({2.0}), VectorXd::Zero(1), true);

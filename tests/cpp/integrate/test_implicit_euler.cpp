@@ -51,6 +51,7 @@ TEST(ImplicitEuler, LinearProblemConvergesInTwoNewtonIterationsPerStep) {
   const IntegratorStats s = ie.stats();
   EXPECT_NEAR(ie.t(), 0.1, 1e-14);
   EXPECT_EQ(s.steps, 10);
+  EXPECT_EQ(s.last_order, 1);  // backward Euler is BDF1
   // Exact Newton matrix: the first update is exact, the second confirms it (|dv| ~ 1e-16).
   EXPECT_EQ(s.nonlinear_iterations, 20);
   EXPECT_EQ(s.factorizations, 20);
