@@ -40,7 +40,9 @@ struct IntegratorStats {
   long newton_backtracks = 0;
   long jacobians_at_accepted_state = 0;
   double last_step_s = 0.0;                 ///< size of the last accepted step, s
-  int last_order = 0;                       ///< BDF order of the last accepted step (CVODE; 1 for implicit Euler)
+  /// BDF order of the last accepted step (CVODE's CVodeGetLastOrder; 1 for implicit Euler;
+  /// 0 before the first step).
+  int last_order = 0;
   double current_time_s = 0.0;              ///< time of the last accepted state, s
   double forces_time_s = 0.0;               ///< wall time in forces(), s
   double jacobians_time_s = 0.0;            ///< wall time in force_jacobians(), s
