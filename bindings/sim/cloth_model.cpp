@@ -11,11 +11,19 @@ namespace py = pybind11;
 using namespace fabricdrape;
 
 void define_cloth_model(py::module_& m) {
+  py::class_<AirDragParameters>(m, "AirDragParameters")
+      .def(py::init<>())
+      .def_readwrite("air_density_kg_m3", &AirDragParameters::air_density_kg_m3,
+                     "density of the still air, kg/m^3 (0: no drag)")
+      .def_readwrite("drag_coefficient", &AirDragParameters::drag_coefficient,
+                     "normal pressure drag coefficient C_d (0: no drag)");
   py::class_<DampingParameters>(m, "DampingParameters")
       .def(py::init<>())
       .def_readwrite("alpha_1_s", &DampingParameters::alpha_1_s, "mass damping, 1/s")
       .def_readwrite("membrane_beta_s", &DampingParameters::membrane_beta_s,
-                     "membrane strain-rate damping, s");
+                     "membrane strain-rate damping, s")
+      .def_readwrite("air_drag", &DampingParameters::air_drag,
+                     "quadratic pressure drag of still air on the triangles");
   py::class_<ContactParameters>(m, "ContactParameters")
       .def(py::init<>())
       .def_readwrite("dhat_m", &ContactParameters::dhat_m, "barrier support, m")

@@ -50,8 +50,10 @@ class EngineOptions:
     euler_step_s: float = 1e-3         #: implicit Euler fixed step, s
     friction: float | None = None      #: Coulomb coefficient (default: fabric's, else 0.3)
     thickness_m: float | None = None   #: cloth thickness, m (default: the fabric's); half is the contact offset (else 0.5 mm)
-    alpha_1_s: float = 0.5             #: mass-proportional (air) damping, 1/s
+    alpha_1_s: float = 0.5             #: mass-proportional damping (weak, every direction), 1/s
     membrane_beta_s: float = 1e-4      #: membrane strain-rate damping, s
+    air_density_kg_m3: float = 1.204   #: still air's density, kg/m^3 (0: no air drag; docs/engine.md)
+    air_drag_coefficient: float = 1.17 #: normal pressure drag coefficient C_d of the cloth (0: no air drag)
     self_collision: bool = True        #: cloth-cloth barrier + continuous collision detection
     body_vertex_contact: bool = True   #: mesh-body vertices vs cloth triangles (docs/engine.md)
     body_edge_contact: bool = True     #: with body_vertex_contact: body edges vs cloth edges
@@ -90,6 +92,10 @@ def _model(scene: DrapeScene, opt: EngineOptions) -> "_core.ClothModel":
     d = _core.DampingParameters()
     d.alpha_1_s = opt.alpha_1_s
     d.membrane_beta_s = opt.membrane_beta_s
+    a = _core.AirDragParameters()
+    a.air_density_kg_m3 = float(opt.air_density_kg_m3)
+    a.drag_coefficient = float(opt.air_drag_coefficient)
+    d.air_drag = a
     o.damping = d
     o.self_collision = bool(opt.self_collision)
     o.body_vertex_contact = bool(opt.body_vertex_contact)

@@ -51,6 +51,10 @@ def add_common_arguments(p: argparse.ArgumentParser, *, fabric: str, time_s: flo
     p.add_argument("--thickness", type=float, default=None,
                    help="cloth thickness, m; half of it is the contact offset (default: the "
                         "fabric's, else 1 mm, i.e. a 0.5 mm offset)")
+    p.add_argument("--air-drag", type=float, default=EngineOptions.air_drag_coefficient,
+                   help="normal pressure drag coefficient C_d of the cloth in still air "
+                        f"(default {EngineOptions.air_drag_coefficient}, a flat plate's; "
+                        "0 = a drape in vacuum; docs/engine.md, Damping)")
     p.add_argument("--no-self-collision", action="store_true",
                    help="let the cloth pass through itself (default: self-collision on, "
                         "with continuous collision detection of every step)")
@@ -140,6 +144,7 @@ def fabric_from(args: argparse.Namespace):
 def engine_from(args: argparse.Namespace) -> EngineOptions:
     return EngineOptions(integrator=args.integrator, euler_step_s=args.euler_step,
                          rtol=args.rtol, friction=args.friction, thickness_m=args.thickness,
+                         air_drag_coefficient=args.air_drag,
                          self_collision=not args.no_self_collision,
                          body_vertex_contact=args.body_vertex_contact,
                          body_edge_contact=args.body_edge_contact, threads=args.threads)

@@ -57,13 +57,15 @@ def test_shawl_fast_run_writes_outputs_and_pressure(tmp_path):
     out = tmp_path / "s"
     # 16 nodes (8 cm): with 12 (11 cm) the nodes straddle the shoulders and the cloth
     # falls through between them (the contact is node-vs-body, docs/engine.md)
-    r = shawl("--nodes", "16", "--no-rest", "--time", "0.3", "--out", str(out), "--quiet")
+    # 0.5 s: with air drag the sheet lands more slowly, and its centre lifts off the shoulders
+    # for a moment (body contact 0.72 N at 0.2 s, 0 at 0.3 s, 0.96 N at 0.4 s, 5.5 N at 0.5 s)
+    r = shawl("--nodes", "16", "--no-rest", "--time", "0.5", "--out", str(out), "--quiet")
     assert r.returncode == 0, r.stderr
     for f in ("final.obj", "final.ply", "final.png", "config.json", "metrics.json",
               "pressure.ply"):
         assert (out / f).stat().st_size > 0, f
     m = json.loads((out / "metrics.json").read_text())
-    assert m["status"] == "ok" and m["sim_time_s"] == pytest.approx(0.3)
+    assert m["status"] == "ok" and m["sim_time_s"] == pytest.approx(0.5)
     assert m["max_penetration_m"] == 0.0
     assert m["self_intersections"] == 0  # self-collision is on by default
     assert m["body_cloth_crossings"] == 0  # body-edge pairs are on by default

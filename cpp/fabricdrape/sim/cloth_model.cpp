@@ -70,6 +70,10 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
     v.add("gravity_m_s2", "non-finite", "must be a finite 3-vector");
   v.require_non_negative("damping.alpha_1_s", options_.damping.alpha_1_s, "1/s");
   v.require_non_negative("damping.membrane_beta_s", options_.damping.membrane_beta_s, "s");
+  v.require_non_negative("damping.air_drag.air_density_kg_m3",
+                         options_.damping.air_drag.air_density_kg_m3, "kg/m^3");
+  v.require_non_negative("damping.air_drag.drag_coefficient",
+                         options_.damping.air_drag.drag_coefficient, "");
   v.throw_if_any();
 
   std::vector<double> rho;
@@ -103,6 +107,7 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
   membrane_ = std::make_unique<MembraneEnergy>(mesh_, CG);
   bending_ = std::make_unique<BendingEnergy>(mesh_, CB);
   gravity_ = std::make_unique<GravityEnergy>(masses_, options_.gravity_m_s2);
+  air_drag_ = std::make_unique<AirDrag>(mesh_, options_.damping.air_drag);
   // Validate the contact and friction parameters once, with no obstacle.
   CoulombFriction(ContactBarrier(masses_, {}, contact_), friction_);
   if (options_.self_collision) {
@@ -322,6 +327,7 @@ void ClothModel::forces(const Eigen::Ref<const Eigen::VectorXd>& x,
     if (damped) self_damping_->add_force(v, pairs, Fd);
     // damping: -alpha M v and the membrane strain-rate term
     Fd.noalias() -= options_.damping.alpha_1_s * masses3_.cwiseProduct(v);
+    air_drag_->add_force(x, v, Fd);
     if (options_.damping.membrane_beta_s > 0)
       membrane_->add_strain_rate_damping(x, v, options_.damping.membrane_beta_s, Fd);
     if (!obstacles.empty()) {
@@ -574,6 +580,11 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
         K.emplace_back(3 * i + r, 3 * i + c, 0.0);
         C.emplace_back(3 * i + r, 3 * i + c, r == c ? -options_.damping.alpha_1_s * masses_(i) : 0.0);
       }
+  // The air drag's dF/dv with the other triangle terms (MembraneAssembly adds it when the
+  // membrane's are left out); its dF/dx only outside the Newton form, as for the membrane's
+  // strain-rate damping.
+  if (membrane_terms) air_drag_->add_jacobian_v(x, v, C);
+  if (!newton) air_drag_->add_jacobian_x(x, v, K);
   if (options_.damping.membrane_beta_s > 0 && membrane_terms) {
     membrane_->add_strain_rate_damping_jacobian(x, options_.damping.membrane_beta_s, C);
     // The Newton form leaves out the damping's position Jacobian (ClothProblem::force_jacobians).

@@ -26,6 +26,7 @@
 #include "fabricdrape/contact/obstacle_shape.hpp"
 #include "fabricdrape/contact/self_contact.hpp"
 #include "fabricdrape/contact/self_contact_damping.hpp"
+#include "fabricdrape/energy/air_drag.hpp"
 #include "fabricdrape/energy/bending.hpp"
 #include "fabricdrape/energy/energy_term.hpp"
 #include "fabricdrape/energy/gravity.hpp"
@@ -39,10 +40,9 @@ class SelfContactWork;
 /// Damping of the cloth (all documented defaults are physical orders of magnitude, not
 /// tuning for a scene).
 struct DampingParameters {
-  /// Mass-proportional damping, 1/s: F = -alpha m v per node. Stands in for air drag
-  /// (a 0.1-0.2 kg/m^2 fabric moving at 1 m/s through still air meets a drag of order
-  /// 1 N/m^2, i.e. an acceleration of several m/s^2; the linear law with alpha = 0.5 1/s is
-  /// deliberately weaker so as not to slow the fall visibly).
+  /// Mass-proportional damping, 1/s: F = -alpha m v per node, a weak linear drag that acts
+  /// in every direction (the pressure drag below acts only along the normal and vanishes
+  /// quadratically at low speed).
   double alpha_1_s = 0.5;
   /// Membrane strain-rate damping, s: the viscous membrane force is
   /// -beta * A * J^T C_G J v per triangle (J = de/dx, so J v is the strain rate), after
@@ -51,6 +51,9 @@ struct DampingParameters {
   /// D/rho ~ 3e4 m^2/s^2) are damped near critically (zeta = beta omega / 2 ~ 0.5) while
   /// drape-scale motion (1-10 rad/s) is untouched (zeta < 1e-3).
   double membrane_beta_s = 1e-4;
+  /// Quadratic pressure drag of still air on the triangles (energy/air_drag.hpp); a density
+  /// or coefficient of 0 switches it off.
+  AirDragParameters air_drag;
 };
 
 /// Options of a ClothModel.
@@ -173,6 +176,7 @@ class ClothModel {
   const ContactParameters& contact_parameters() const { return contact_; }
   const FrictionParameters& friction_parameters() const { return friction_; }
   const MembraneEnergy& membrane() const { return *membrane_; }
+  const AirDrag& air_drag() const { return *air_drag_; }
   const BendingEnergy& bending() const { return *bending_; }
 
   /// The barrier against `obstacles` (posed at the evaluation time).
@@ -347,6 +351,7 @@ class ClothModel {
   std::unique_ptr<MembraneEnergy> membrane_;
   std::unique_ptr<BendingEnergy> bending_;
   std::unique_ptr<GravityEnergy> gravity_;
+  std::unique_ptr<AirDrag> air_drag_;
   std::unique_ptr<SelfContactBarrier> self_contact_;  // null without self-collision
   std::unique_ptr<SelfContactDamping> self_damping_;  // null without self-collision
 };

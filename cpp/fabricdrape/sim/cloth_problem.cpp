@@ -211,7 +211,8 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
     // steps and 172 Newton failures with Dx, 291 and 81 without (the full 2 s, 1,982 against
     // 1,840 steps, is within the spread of whole runs, docs/engine.md). The residual is exact
     // either way.
-    membrane_assembly_.add(x, v, model.options().damping.membrane_beta_s, true, false, K, C);
+    membrane_assembly_.add(x, v, model.options().damping.membrane_beta_s, true, false, K, C,
+                           &model.air_drag());
     if (self_hessian) self_hessian->work();
   };
   const auto others = [&] {

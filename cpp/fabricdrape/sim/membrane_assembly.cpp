@@ -30,7 +30,12 @@ MembraneAssembly::MembraneAssembly(const MembraneEnergy& membrane, const BlockPa
 void MembraneAssembly::add(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& v, double beta_s,
                            bool project_psd, bool damping_dx, Eigen::SparseMatrix<double>& K,
-                           Eigen::SparseMatrix<double>& C) const {
+                           Eigen::SparseMatrix<double>& C, const AirDrag* drag) const {
+  if (drag && drag->num_triangles() != membrane_.num_triangles())
+    throw InvalidInput("MembraneAssembly::add",
+                       {{"drag", std::to_string(drag->num_triangles()) + " triangles",
+                         "must be of the membrane's mesh (" +
+                             std::to_string(membrane_.num_triangles()) + " triangles)"}});
   const double* xp = x.data();
   const double* vp = v.data();
   double* kv = K.valuePtr();
@@ -44,6 +49,8 @@ void MembraneAssembly::add(const Eigen::Ref<const Eigen::VectorXd>& x,
     membrane_.element_newton_jacobians(xp, vp, f, beta_s, project_psd, H, Dv,
                                        with_dx ? &Dx : nullptr);
     if (!damping) Dv.setZero();
+    Eigen::Vector3d area;
+    const double cd = drag ? drag->element_velocity_jacobian(xp, vp, f, area) : 0.0;
     for (int b = 0; b < 3; ++b) {
       const Eigen::Index stride = stride_[3 * f + b];
       for (int a = 0; a < 3; ++a) {
@@ -53,7 +60,7 @@ void MembraneAssembly::add(const Eigen::Ref<const Eigen::VectorXd>& x,
           for (int r = 0; r < 3; ++r) {
             const int i = 3 * a + r, j = 3 * b + c;
             kv[p + r] += Dx(i, j) - H(i, j);
-            cv[p + r] += Dv(i, j);
+            cv[p + r] += Dv(i, j) + cd * area(r) * area(c);
           }
         }
       }

@@ -5,13 +5,16 @@
 // K += Dx). Going through triplets cost 243 triplets (16 bytes each) per triangle, written,
 // copied (K = -H), looked up and summed: 1.2 million per Jacobian of Example 1. Here the
 // three come from one fused element evaluation (MembraneEnergy::element_newton_jacobians) and
-// are added at block positions precomputed once per triangle.
+// are added at block positions precomputed once per triangle. The air drag's velocity
+// Jacobian (energy/air_drag.hpp), another 9 x 9 block per triangle at the same positions,
+// is added to C in the same pass.
 #pragma once
 
 #include <Eigen/SparseCore>
 #include <array>
 #include <vector>
 
+#include "fabricdrape/energy/air_drag.hpp"
 #include "fabricdrape/energy/membrane.hpp"
 #include "fabricdrape/sim/block_pattern.hpp"
 
@@ -31,9 +34,10 @@ class MembraneAssembly {
   /// Jacobian Dx is left out (K += -H): the damping force is then linearised at frozen
   /// geometry, as a Newton matrix may be (see ClothProblem::force_jacobians for why). K and
   /// C must have the pattern's layout (BlockPattern::set_zero). No per-element allocation.
+  /// With `drag` (a drag of the same mesh), C += its dF/dv as well.
   void add(const Eigen::Ref<const Eigen::VectorXd>& x, const Eigen::Ref<const Eigen::VectorXd>& v,
            double beta_s, bool project_psd, bool damping_dx, Eigen::SparseMatrix<double>& K,
-           Eigen::SparseMatrix<double>& C) const;
+           Eigen::SparseMatrix<double>& C, const AirDrag* drag = nullptr) const;
 
  private:
   const MembraneEnergy& membrane_;

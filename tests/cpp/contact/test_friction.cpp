@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "support/force_fd.hpp"
 #include "support/seed_fabrics.hpp"
 
 #include <Eigen/Dense>
@@ -20,12 +21,6 @@ namespace {
 constexpr double kDhat = kDefaultBarrierSupport_m;
 constexpr double kT = kDefaultContactOffset_m;
 constexpr double kEps = kDefaultFrictionEpsV_m_s;
-
-Eigen::MatrixXd dense(const Triplets& t, Eigen::Index n) {
-  Eigen::SparseMatrix<double> A(n, n);
-  A.setFromTriplets(t.begin(), t.end());
-  return Eigen::MatrixXd(A);
-}
 
 // A single node at `gap` outside `ob` in the direction `dir_S` from `surf_S` (shape frame),
 // moving with the obstacle's material velocity plus a tangential slip of speed `slip` along
@@ -43,33 +38,6 @@ NodeState node_near(const PosedObstacle& ob, const Eigen::Vector3d& surf_S,
   t.normalize();
   NodeState s{p, ob.velocity_at(p) + slip * t + vn * n};
   return s;
-}
-
-struct FdErrors {
-  double jx = 0, jv = 0;
-};
-
-// Central differences of F in x (step hx) and in v (step hv); relative to the Frobenius norm
-// of the analytic block, floored at `floor` (for blocks that vanish, e.g. dF/dx at zero
-// slip on a flat, non-rotating floor).
-FdErrors fd_errors(const CoulombFriction& F, const Eigen::VectorXd& x, const Eigen::VectorXd& v,
-                   double hx, double hv, double floor) {
-  Triplets tx, tv;
-  F.add_jacobian_x(x, v, tx);
-  F.add_jacobian_v(x, v, tv);
-  const Eigen::MatrixXd Jx = dense(tx, x.size()), Jv = dense(tv, x.size());
-  Eigen::MatrixXd Jx_fd(x.size(), x.size()), Jv_fd(x.size(), x.size());
-  for (Eigen::Index j = 0; j < x.size(); ++j) {
-    Eigen::VectorXd xp = x, xm = x, vp = v, vm = v;
-    xp[j] += hx;
-    xm[j] -= hx;
-    vp[j] += hv;
-    vm[j] -= hv;
-    Jx_fd.col(j) = (F.force_N(xp, v) - F.force_N(xm, v)) / (xp[j] - xm[j]);
-    Jv_fd.col(j) = (F.force_N(x, vp) - F.force_N(x, vm)) / (vp[j] - vm[j]);
-  }
-  return {(Jx_fd - Jx).norm() / std::max(Jx.norm(), floor),
-          (Jv_fd - Jv).norm() / std::max(Jv.norm(), floor)};
 }
 
 Pose tilted_pose() {
@@ -133,7 +101,8 @@ TEST(Friction, JacobiansMatchFiniteDifferences) {
         EXPECT_NEAR(f.norm(), 0.4 * N * friction_f1(slip, kEps), 1e-9 * N)
             << ob.shape().kind() << " slip " << slip;
         // Floor: 1e-3 of the scale mu N / gap of a position Jacobian.
-        const FdErrors e = fd_errors(F, s.x, s.v, 1e-6 * gap, 1e-6 * kEps, 1e-3 * 0.4 * N / gap);
+        const test::ForceFdErrors e =
+            test::force_fd_errors(F, s.x, s.v, 1e-6 * gap, 1e-6 * kEps, 1e-3 * 0.4 * N / gap);
         EXPECT_LE(e.jx, 1e-5) << ob.shape().kind() << " slip/eps " << slip / kEps << " vn " << vn;
         worst_x = std::max(worst_x, e.jx);
         EXPECT_LE(e.jv, 1e-5) << ob.shape().kind() << " slip/eps " << slip / kEps << " vn " << vn;
@@ -156,7 +125,7 @@ TEST(Friction, VelocityJacobianIsSymmetricDampingAndPositionJacobianIsNot) {
     Triplets tv, tx;
     F.add_jacobian_v(s.x, s.v, tv);
     F.add_jacobian_x(s.x, s.v, tx);
-    const Eigen::Matrix3d Jv = dense(tv, 3), Jx = dense(tx, 3);
+    const Eigen::Matrix3d Jv = test::dense_matrix(tv, 3), Jx = test::dense_matrix(tx, 3);
     EXPECT_LE((Jv - Jv.transpose()).norm(), 1e-14 * Jv.norm());
     EXPECT_LE(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Jv).eigenvalues().maxCoeff(),
               1e-12 * Jv.norm());

@@ -111,3 +111,31 @@ TEST(MembraneAssembly, EqualsTheTripletRouteOnFlatAndCollapsedTriangles) {
   for (int i = 0; i < mesh.num_nodes(); ++i) collapsed.x.segment<3>(3 * i) << 0.01, 0.3, -0.02;
   expect_equal_to_triplet_route(mesh, collapsed, 1e-4, false);
 }
+
+// With the air drag, C gains exactly the drag's dF/dv (the triplet route: AirDrag's own
+// add_jacobian_v), with and without the membrane's damping.
+TEST(MembraneAssembly, AddsTheAirDragsVelocityJacobianToC) {
+  const ClothMesh mesh = make_rectangle(0.1, 0.08, 5, 4, 0.3);
+  const Case c = random_case(mesh, 21, 2e-3);
+  const MembraneEnergy W(mesh, {Fabric(test::seed_table1()).C_membrane()});
+  const AirDrag D(mesh);
+  const BlockPattern P(mesh);
+  const MembraneAssembly A(W, P);
+  for (const double beta_s : {0.0, 1e-4}) {
+    Eigen::SparseMatrix<double> K, C, K0, C0;
+    P.set_zero(K);
+    P.set_zero(C);
+    P.set_zero(K0);
+    P.set_zero(C0);
+    A.add(c.x, c.v, beta_s, true, false, K, C, &D);
+    A.add(c.x, c.v, beta_s, true, false, K0, C0);
+    Triplets Dv;
+    D.add_jacobian_v(c.x, c.v, Dv);
+    Eigen::SparseMatrix<double> Dr(P.size(), P.size());
+    Dr.setFromTriplets(Dv.begin(), Dv.end());
+    const Eigen::MatrixXd Drd(Dr);
+    ASSERT_GT(max_abs(Drd), 0.0);
+    EXPECT_EQ(Eigen::MatrixXd(K), Eigen::MatrixXd(K0));  // K untouched
+    EXPECT_LE(max_abs(Eigen::MatrixXd(C) - Eigen::MatrixXd(C0) - Drd), 1e-12 * max_abs(Drd));
+  }
+}
