@@ -226,6 +226,9 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
     run_pair(scene_.cloth().lanes(), [&] { pattern_.symmetrize(K); },
              [&] { pattern_.symmetrize(C); });
     // The self-contact pairs' stiffness, damping and friction, on one pattern for K and C.
+    // Blocks of pairs that have left stay as explicit zeros (sticky_blocks.hpp), so the
+    // pattern, and with it the factorisation's analysis, changes less often.
+    sticky_.keep(outside_, outside_C_, static_cast<int>(num_dofs() / 3));
     add_outside_entries(outside_, outside_C_, K, C);
     return ForceStatus::ok;
   }

@@ -12,6 +12,7 @@
 #include "fabricdrape/sim/block_pattern.hpp"
 #include "fabricdrape/sim/membrane_assembly.hpp"
 #include "fabricdrape/sim/scene.hpp"
+#include "fabricdrape/sim/sticky_blocks.hpp"
 
 namespace fabricdrape {
 
@@ -127,6 +128,7 @@ class ClothProblem : public SecondOrderProblem {
                          const Eigen::Ref<const Eigen::VectorXd>& v);
 
   Triplets K_, C_, outside_, outside_C_;
+  StickyBlocks sticky_;  // the outside entries' kept blocks
   std::string last_refusal_;
   long inadmissible_ = 0;
   long ccd_refusals_ = 0;
