@@ -52,8 +52,10 @@ class EngineOptions:
     thickness_m: float | None = None   #: cloth thickness, m (default: the fabric's); half is the contact offset (else 0.5 mm)
     alpha_1_s: float = 0.5             #: mass-proportional damping (weak, every direction), 1/s
     membrane_beta_s: float = 1e-4      #: membrane strain-rate damping, s
-    air_density_kg_m3: float = 1.204   #: still air's density, kg/m^3 (0: no air drag; docs/engine.md)
-    air_drag_coefficient: float = 1.17 #: normal pressure drag coefficient C_d of the cloth (0: no air drag)
+    # The air drag's defaults are the C++ core's (energy/air_drag.hpp: 1.204 kg/m^3 and a flat
+    # plate's 1.17), read from it so that there is one source.
+    air_density_kg_m3: float = _core.AirDragParameters().air_density_kg_m3  #: still air's density, kg/m^3 (0: no air drag; docs/engine.md)
+    air_drag_coefficient: float = _core.AirDragParameters().drag_coefficient  #: normal pressure drag coefficient C_d of the cloth (0: no air drag)
     self_collision: bool = True        #: cloth-cloth barrier + continuous collision detection
     body_vertex_contact: bool = True   #: mesh-body vertices vs cloth triangles (docs/engine.md)
     body_edge_contact: bool = True     #: with body_vertex_contact: body edges vs cloth edges
