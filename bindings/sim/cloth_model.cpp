@@ -40,6 +40,7 @@ void define_cloth_model(py::module_& m) {
       .def_readwrite("contact", &ClothModelOptions::contact)
       .def_readwrite("friction", &ClothModelOptions::friction)
       .def_readwrite("friction_eps_v_m_s", &ClothModelOptions::friction_eps_v_m_s)
+      .def_readwrite("friction_secant_speed_m_s", &ClothModelOptions::friction_secant_speed_m_s)
       .def_readwrite("contact_impact_speed_m_s", &ClothModelOptions::contact_impact_speed_m_s)
       .def_readwrite("contact_damping_1_s", &ClothModelOptions::contact_damping_1_s)
       .def_readwrite("project_psd", &ClothModelOptions::project_psd)

@@ -43,6 +43,8 @@ class EngineOptions:
     atol_velocity_m_s: float = 0.1     #: CVODE absolute tolerance on velocities, m/s (docs/engine.md)
     error_norm: str = "rms"            #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
+    max_order: int = 1                 #: CVODE's largest BDF order, 1..5 (1: measured fastest for drapes, docs/engine.md "Friction's Newton matrix")
+    friction_secant_speed_m_s: float = 0.03  #: Newton matrix: friction's secant for contacts slower than this, m/s (0: exact dF/dv; docs/engine.md)
     compiled_vector_ops: bool = True   #: CVODE's vector operations compiled by fabricdrape (False: Debian's unoptimised SUNDIALS ones; bit for bit the same run)
     check_body_start: bool = True     #: refuse a start with a mesh body through the cloth's triangles (off for a continued drape)
     threads: int = 0                   #: threads of the cloth's evaluations, 1 or 2; 0 = 2 if the machine has two (same trajectory either way)
@@ -67,6 +69,8 @@ class EngineOptions:
     settle_atol_position_m: float = 1e-7      #: CVODE absolute tolerance on positions, m
     settle_atol_velocity_m_s: float = 1e-3    #: CVODE absolute tolerance on velocities, m/s
     settle_error_norm: str = "per_node"       #: error test per node (no single node may jump)
+    settle_max_order: int = 5                 #: CVODE's largest BDF order while settling (CVODE's default)
+    settle_friction_secant_speed_m_s: float = 0.0  #: friction_secant_speed_m_s while settling (0: the exact dF/dv)
 
 
 @dataclass
@@ -102,6 +106,10 @@ def _model(scene: DrapeScene, opt: EngineOptions) -> "_core.ClothModel":
     o.self_collision = bool(opt.self_collision)
     o.body_vertex_contact = bool(opt.body_vertex_contact)
     o.body_edge_contact = bool(opt.body_edge_contact)
+    if not (np.isfinite(opt.friction_secant_speed_m_s) and opt.friction_secant_speed_m_s >= 0):
+        raise InvalidInputError(f"friction_secant_speed_m_s = {opt.friction_secant_speed_m_s!r}: "
+                                "must be finite and >= 0 m/s (0 = the exact dF/dv)")
+    o.friction_secant_speed_m_s = float(opt.friction_secant_speed_m_s)
     fabric = scene.fabric
     if opt.friction is not None or opt.thickness_m is not None:
         fabric = fabric.replace(**({"friction": opt.friction} if opt.friction is not None else {}),
@@ -121,6 +129,11 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
     c = d.cvode
     c.rtol, c.atol_position_m, c.atol_velocity_m_s = opt.rtol, opt.atol_position_m, opt.atol_velocity_m_s
     c.max_step_s = opt.max_step_s
+    for field_name in ("max_order", "settle_max_order"):
+        order = getattr(opt, field_name)
+        if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or not 1 <= order <= 5:
+            raise InvalidInputError(f"{field_name} = {order!r}: must be an integer in 1..5 (BDF)")
+    c.max_order = int(opt.max_order)
     c.compiled_vector_ops = bool(opt.compiled_vector_ops)
     norms = {"rms": _core.ErrorNorm.rms, "per_node": _core.ErrorNorm.per_node,
              "blended": _core.ErrorNorm.blended}
@@ -204,6 +217,8 @@ class Run:
                                 "atol_position_m": o.settle_atol_position_m,
                                 "atol_velocity_m_s": o.settle_atol_velocity_m_s,
                                 "error_norm": o.settle_error_norm,
+                                "max_order": o.settle_max_order,
+                                "friction_secant_speed_m_s": o.settle_friction_secant_speed_m_s,
                                 # a continuation of a state the engine produced, not a
                                 # start (without body_edge_contact it may hold crossings)
                                 "check_body_start": False})

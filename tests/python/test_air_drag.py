@@ -13,8 +13,8 @@ from fabricdrape.errors import InvalidInputError
 G = 9.80665
 # Tight tolerances: with the drape defaults (0.1 m/s on velocities) CVODE's Newton iterates
 # leave the nodes of a free fall differing by up to 10 % after 0.5 s; here the physics is on
-# trial, not the defaults.
-TIGHT = dict(rtol=1e-7, atol_position_m=1e-8, atol_velocity_m_s=1e-6)
+# trial, not the defaults (nor their BDF order 1, which would need tiny steps at rtol 1e-7).
+TIGHT = dict(rtol=1e-7, atol_position_m=1e-8, atol_velocity_m_s=1e-6, max_order=5)
 
 
 def fall(options: EngineOptions, time_s: float):

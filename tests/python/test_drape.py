@@ -56,33 +56,42 @@ def test_to_rest_with_a_moving_obstacle_is_refused_before_any_time_is_spent():
         run(scene, time_s=0.1, to_rest=True, progress=False, render=False)
 
 
-@pytest.mark.parametrize("field", ["error_norm", "settle_error_norm"])
-def test_an_unknown_error_norm_is_refused_naming_the_field(field):
+def _assert_refused(options: EngineOptions, match: str) -> None:
+    """A small drape on a floor with these options is refused with InvalidInputError
+    matching `match` (the field, the value, the rule)."""
     mesh = _core.make_rectangle(0.3, 0.3, 5, 5)
     x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.05)
     scene = DrapeScene("floor", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.floor(0.0)])
-    with pytest.raises(InvalidInputError, match=f"{field} = 'l2': must be one of 'rms'"):
-        run(scene, time_s=0.01, progress=False, render=False,
-            options=EngineOptions(**{field: "l2"}))
+    with pytest.raises(InvalidInputError, match=match):
+        run(scene, time_s=0.01, progress=False, render=False, options=options)
+
+
+@pytest.mark.parametrize("field", ["error_norm", "settle_error_norm"])
+def test_an_unknown_error_norm_is_refused_naming_the_field(field):
+    _assert_refused(EngineOptions(**{field: "l2"}), f"{field} = 'l2': must be one of 'rms'")
 
 
 @pytest.mark.parametrize("bad", [-0.01, float("nan")])
 def test_a_bad_energy_growth_limit_is_refused_naming_the_field(bad):
-    mesh = _core.make_rectangle(0.3, 0.3, 5, 5)
-    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.05)
-    scene = DrapeScene("floor", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.floor(0.0)])
-    with pytest.raises(InvalidInputError, match="energy_growth_limit = .*: must be finite and >= 0"):
-        run(scene, time_s=0.01, progress=False, render=False,
-            options=EngineOptions(energy_growth_limit=bad))
+    _assert_refused(EngineOptions(energy_growth_limit=bad),
+                    "energy_growth_limit = .*: must be finite and >= 0")
 
 
 @pytest.mark.parametrize("bad", [3, -1])
 def test_a_bad_thread_count_is_refused_naming_the_field(bad):
-    mesh = _core.make_rectangle(0.3, 0.3, 5, 5)
-    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.05)
-    scene = DrapeScene("floor", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.floor(0.0)])
-    with pytest.raises(InvalidInputError, match="threads = .*: must be 0 \\(automatic\\), 1 or 2"):
-        run(scene, time_s=0.01, progress=False, render=False, options=EngineOptions(threads=bad))
+    _assert_refused(EngineOptions(threads=bad), "threads = .*: must be 0 \\(automatic\\), 1 or 2")
+
+
+@pytest.mark.parametrize("field,bad", [("max_order", 0), ("max_order", 6), ("max_order", 1.5),
+                                       ("settle_max_order", 0), ("max_order", True)])
+def test_a_bad_bdf_order_is_refused_naming_the_field(field, bad):
+    _assert_refused(EngineOptions(**{field: bad}), f"{field} = .*: must be an integer in 1..5")
+
+
+@pytest.mark.parametrize("bad", [-0.01, float("nan"), float("inf")])
+def test_a_bad_friction_secant_speed_is_refused_naming_the_field(bad):
+    _assert_refused(EngineOptions(friction_secant_speed_m_s=bad),
+                    "friction_secant_speed_m_s = .*: must be finite and >= 0")
 
 
 def test_one_and_two_threads_give_the_same_drape():

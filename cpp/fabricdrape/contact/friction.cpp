@@ -58,7 +58,7 @@ std::vector<NodeContact> CoulombFriction::contacts_at(
 void CoulombFriction::evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
                                const Eigen::Ref<const Eigen::VectorXd>& v,
                                const std::vector<NodeContact>& cs, double* f, Triplets* jx,
-                               Triplets* jv) const {
+                               Triplets* jv, double secant_below_m_s) const {
   check_velocity_size(x, v);
   const double mu = params_.mu, eps = params_.eps_v_m_s;
   if (mu == 0.0) return;
@@ -83,7 +83,9 @@ void CoulombFriction::evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
       const double gy = y < eps ? -y / (eps * eps) : -1.0 / y;
       M += gy * uh * uh.transpose();
     }
-    if (jv) append_block(*jv, c.node, -mu * N * M * P);  // du/dv = P
+    const bool secant = y < secant_below_m_s;
+    if (jv && secant) append_block(*jv, c.node, -mu * N * g * P);  // the chord: g I P = g P
+    if (jv && !secant) append_block(*jv, c.node, -mu * N * M * P);  // du/dv = P
     if (jx) {
       // du/dx = P dw/dx + (dP/dx) w = -P [omega]x - (n.w) Hphi - n (Hphi w)^T,
       // dN/dx = dN/dd n^T.
@@ -144,6 +146,13 @@ void CoulombFriction::add_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
                                      const Eigen::Ref<const Eigen::VectorXd>& v,
                                      const std::vector<NodeContact>& cs, Triplets& jac) const {
   evaluate(x, v, cs, nullptr, nullptr, &jac);
+}
+
+void CoulombFriction::add_secant_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                            const Eigen::Ref<const Eigen::VectorXd>& v,
+                                            const std::vector<NodeContact>& cs,
+                                            double below_m_s, Triplets& jac) const {
+  evaluate(x, v, cs, nullptr, nullptr, &jac, below_m_s);
 }
 
 }  // namespace fabricdrape

@@ -85,6 +85,18 @@ class CoulombFriction {
   void add_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
                       const Eigen::Ref<const Eigen::VectorXd>& v,
                       const std::vector<NodeContact>& contacts, Triplets& jac) const;
+  /// The secant of F in v instead of dF/dv, for a Newton matrix: -mu N g(y) P (g = f1/y),
+  /// i.e. without the g'(y) y u_hat u_hat^T term, so that the slip direction keeps the
+  /// stiffness mu N f1(y)/y of the chord through u = 0 (the Picard, or lagged-coefficient,
+  /// linearisation of F = -mu N g(y) u: g held at its value, u linear). With the
+  /// exact dF/dv a node in slip has no stiffness along u, and Newton's update jumps across
+  /// the sticking solution to slip the other way, and back (a 2-cycle, docs/engine.md).
+  /// Symmetric and negative semi-definite; stiffer than dF/dv along u. Only for contacts
+  /// whose tangential speed |u| is below `below_m_s` (m/s); dF/dv for the others.
+  void add_secant_jacobian_v(const Eigen::Ref<const Eigen::VectorXd>& x,
+                             const Eigen::Ref<const Eigen::VectorXd>& v,
+                             const std::vector<NodeContact>& contacts, double below_m_s,
+                             Triplets& jac) const;
 
   const ContactBarrier& barrier() const { return barrier_; }
   const FrictionParameters& parameters() const { return params_; }
@@ -94,7 +106,7 @@ class CoulombFriction {
   void evaluate(const Eigen::Ref<const Eigen::VectorXd>& x,
                 const Eigen::Ref<const Eigen::VectorXd>& v,
                 const std::vector<NodeContact>& contacts, double* f, Triplets* jx,
-                Triplets* jv) const;
+                Triplets* jv, double secant_below_m_s = 0.0) const;
   void check_velocity_size(const Eigen::Ref<const Eigen::VectorXd>& x,
                            const Eigen::Ref<const Eigen::VectorXd>& v) const;
   std::vector<NodeContact> contacts_at(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -88,6 +88,7 @@ ClothModel::ClothModel(ClothMesh mesh, std::vector<Fabric> fabric_per_panel,
   for (Eigen::Index i = 0; i < masses_.size(); ++i) masses3_.segment<3>(3 * i).setConstant(masses_(i));
   v.require_non_negative("contact_impact_speed_m_s", options_.contact_impact_speed_m_s, "m/s");
   v.require_non_negative("contact_damping_1_s", options_.contact_damping_1_s, "1/s");
+  v.require_non_negative("friction_secant_speed_m_s", options_.friction_secant_speed_m_s, "m/s");
   v.throw_if_any();
   contact_ = options_.contact ? *options_.contact : contact_parameters_for(fabrics_.front());
   if (!contact_.kappa_1_s2) {
@@ -594,7 +595,10 @@ void ClothModel::jacobians(const Eigen::Ref<const Eigen::VectorXd>& x,
   if (!obstacles.empty()) {
     const CoulombFriction fr(b, friction_);
     const ContactDamping cd(b, options_.contact_damping_1_s);
-    fr.add_jacobian_v(x, v, cs, C);
+    if (newton && options_.friction_secant_speed_m_s > 0)
+      fr.add_secant_jacobian_v(x, v, cs, options_.friction_secant_speed_m_s, C);
+    else
+      fr.add_jacobian_v(x, v, cs, C);
     cd.add_jacobian_v(cs, C);
     if (newton) {
       Triplets per_node;

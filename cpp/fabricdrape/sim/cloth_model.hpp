@@ -73,6 +73,19 @@ struct ClothModelOptions {
   /// every settling contact node limit CVODE's step to ~1e-4 s (measured on a 13 x 13 cloth
   /// on a sphere: 2.8x fewer steps to rest with 1 cm/s).
   double friction_eps_v_m_s = 1e-2;
+  /// The Newton matrix (JacobianKind::newton) takes the obstacle friction's secant in v
+  /// (CoulombFriction::add_secant_jacobian_v) instead of its exact dF/dv for contacts whose
+  /// tangential speed is below this, m/s (finite, >= 0; 0 = never). The forces
+  /// are unchanged; only Newton's path to them is. Why: with the exact dF/dv the nodes that
+  /// should stick at the top of Example 1's sphere slipped back and forth at +-0.07 m/s from
+  /// one step to the next (a 2-cycle of the Newton iteration, docs/engine.md) and limited
+  /// the steps to about 1.2 ms; with the secant below 3 cm/s (three times the default
+  /// eps_v) and the drapes' BDF order 1 (EngineOptions.max_order), Example 1 took 589
+  /// steps instead of 1,459 without self-collision and 948 instead of 1,780 with it
+  /// (2026-12-25). Above a few eps_v the exact matrix stays: with the secant for every
+  /// contact, or below 6-10 cm/s, sliding nodes converged slowly and the Newton failures
+  /// rose (414-537 against 311-324).
+  double friction_secant_speed_m_s = 3e-2;
   /// The speed (m/s) at which cloth is expected to hit obstacles. Unless `contact` sets
   /// kappa, the barrier stiffness is the larger of the rest-gap value and the one that
   /// absorbs an impact at this speed within 0.1 dhat: kappa = v^2 / (2 b(0.1 dhat)), b the

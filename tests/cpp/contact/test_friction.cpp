@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <iostream>
 #include <random>
 
@@ -130,6 +131,45 @@ TEST(Friction, VelocityJacobianIsSymmetricDampingAndPositionJacobianIsNot) {
     EXPECT_LE(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(Jv).eigenvalues().maxCoeff(),
               1e-12 * Jv.norm());
     if (slip > 0) EXPECT_GT((Jx - Jx.transpose()).norm(), 1e-3 * Jx.norm()) << slip;
+  }
+}
+
+TEST(Friction, SecantVelocityJacobianIsTheChordThroughRest) {
+  // The Newton matrix's secant S = -mu N g P (add_secant_jacobian_v): S w = F for the
+  // relative velocity w (the chord from w = 0), symmetric negative semi-definite, equal to
+  // dF/dv across the slip direction and stiffer than it along the slip; dF/dv itself for
+  // contacts at or above the speed threshold.
+  const PosedObstacle ob(Sphere{0.05}, tilted_pose());
+  const ContactBarrier B(Eigen::VectorXd::Constant(1, 2e-5), {ob});
+  const CoulombFriction F(B);
+  for (double slip : {0.0, 0.3 * kEps, 2 * kEps, 20 * kEps}) {
+    const NodeState s =
+        node_near(ob, Eigen::Vector3d(0, 0.05, 0), Eigen::Vector3d::UnitY(), 0.2 * kDhat,
+                  Eigen::Vector3d(1, 0, 0.2), slip, 0.0);
+    std::vector<NodeContact> cs;
+    B.contacts(s.x, cs);
+    ASSERT_EQ(cs.size(), 1u);
+    Triplets ts, tv, tsame;
+    F.add_secant_jacobian_v(s.x, s.v, cs, std::numeric_limits<double>::infinity(), ts);
+    F.add_jacobian_v(s.x, s.v, cs, tv);
+    F.add_secant_jacobian_v(s.x, s.v, cs, 0.5 * slip, tsame);  // |u| = slip: not below
+    const Eigen::Matrix3d S = test::dense_matrix(ts, 3), Jv = test::dense_matrix(tv, 3);
+    EXPECT_LE((test::dense_matrix(tsame, 3) - Jv).norm(), 1e-14 * Jv.norm()) << slip;
+    const Eigen::Vector3d f = F.force_N(s.x, s.v);
+    EXPECT_LE((S * s.v - f).norm(), 1e-12 * std::max(f.norm(), 1e-30) + 1e-300) << slip;
+    EXPECT_LE((S - S.transpose()).norm(), 1e-14 * S.norm());
+    EXPECT_LE(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(S).eigenvalues().maxCoeff(),
+              1e-12 * S.norm());
+    const Eigen::Vector3d n = cs[0].normal;
+    EXPECT_LE((S * n).norm(), 1e-12 * S.norm());  // no normal stiffness
+    if (slip > 0) {
+      const Eigen::Vector3d uh = (s.v - n * n.dot(s.v)).normalized();
+      const Eigen::Vector3d t2 = n.cross(uh);
+      EXPECT_NEAR(t2.dot(S * t2), t2.dot(Jv * t2), 1e-12 * S.norm()) << slip;
+      EXPECT_LT(uh.dot(S * uh), uh.dot(Jv * uh)) << slip;  // stiffer along the slip
+    } else {
+      EXPECT_LE((S - Jv).norm(), 1e-14 * Jv.norm());  // at rest both are -2 mu N / eps P
+    }
   }
 }
 

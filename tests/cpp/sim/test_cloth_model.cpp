@@ -6,6 +6,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCore>
+#include <limits>
 #include <random>
 
 #include "fabricdrape/collision/self_intersection.hpp"
@@ -286,6 +287,22 @@ TEST(ClothModel, SelfCollisionRefusesRestMeshFinerThanTheContactReach) {
   ClothModelOptions off;
   off.self_collision = false;
   EXPECT_NO_THROW(ClothModel(make_rectangle(0.01, 0.01, 11, 11), {Fabric(test::seed_table1())}, off));
+}
+
+TEST(ClothModel, RefusesANegativeOrNonFiniteFrictionSecantSpeed) {
+  for (double bad : {-0.01, std::numeric_limits<double>::quiet_NaN(),
+                     std::numeric_limits<double>::infinity()}) {
+    ClothModelOptions o;
+    o.friction_secant_speed_m_s = bad;
+    try {
+      ClothModel(make_rectangle(0.04, 0.04, 3, 3), {Fabric(test::seed_table1())}, o);
+      FAIL() << "expected InvalidInput for " << bad;
+    } catch (const InvalidInput& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("friction_secant_speed_m_s"), std::string::npos) << what;
+      EXPECT_NE(what.find(">= 0"), std::string::npos) << what;
+    }
+  }
 }
 
 TEST(ClothModel, EvaluationsWithAHelperThreadAreBitIdenticalToSerial) {
