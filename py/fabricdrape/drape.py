@@ -44,7 +44,8 @@ class EngineOptions:
     error_norm: str = "rms"            #: CVODE's error/Newton norm: "rms", "per_node" or "blended" (docs/engine.md)
     max_step_s: float = 0.02           #: CVODE largest step, s
     max_order: int = 1                 #: CVODE's largest BDF order, 1..5 (1: measured fastest for drapes, docs/engine.md "Friction's Newton matrix")
-    friction_secant_speed_m_s: float = 0.03  #: Newton matrix: friction's secant for contacts slower than this, m/s (0: exact dF/dv; docs/engine.md)
+    # The C++ core's default (sim/cloth_model.hpp: 3 cm/s), read from it so that there is one source.
+    friction_secant_speed_m_s: float = _core.ClothModelOptions().friction_secant_speed_m_s  #: Newton matrix: friction's secant for contacts slower than this, m/s (0: exact dF/dv; docs/engine.md)
     compiled_vector_ops: bool = True   #: CVODE's vector operations compiled by fabricdrape (False: Debian's unoptimised SUNDIALS ones; bit for bit the same run)
     check_body_start: bool = True     #: refuse a start with a mesh body through the cloth's triangles (off for a continued drape)
     threads: int = 0                   #: threads of the cloth's evaluations, 1 or 2; 0 = 2 if the machine has two (same trajectory either way)
@@ -69,7 +70,7 @@ class EngineOptions:
     settle_atol_position_m: float = 1e-7      #: CVODE absolute tolerance on positions, m
     settle_atol_velocity_m_s: float = 1e-3    #: CVODE absolute tolerance on velocities, m/s
     settle_error_norm: str = "per_node"       #: error test per node (no single node may jump)
-    settle_max_order: int = 5                 #: CVODE's largest BDF order while settling (CVODE's default)
+    settle_max_order: int = _core.CvodeOptions().max_order  #: CVODE's largest BDF order while settling (CVODE's default, 5)
     settle_friction_secant_speed_m_s: float = 0.0  #: friction_secant_speed_m_s while settling (0: the exact dF/dv)
 
 

@@ -11,8 +11,8 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <cmath>
-#include <limits>
 #include <iostream>
+#include <limits>
 #include <random>
 
 using namespace fabricdrape;
