@@ -16,32 +16,49 @@ from __future__ import annotations
 import numpy as np
 
 
-def projected_area_m2(V: np.ndarray, F: np.ndarray, resolution: int = 600) -> float:
-    """Union area of the triangles' projection on the (x, z) plane, m^2."""
+def projected_area_m2(V: np.ndarray, F: np.ndarray, resolution: int = 600,
+                      chunk_cells: int = 1 << 20) -> float:
+    """Union area of the triangles' projection on the (x, z) plane, m^2.
+
+    V: #V x 3 positions, m; F: #F x 3 node indices. A grid cell (side = the longer extent /
+    ``resolution``) counts when its centre is inside (edges included) some triangle's
+    projection. Vectorised: each triangle's cells (those of its bounding box) are tested at
+    once, ``chunk_cells`` (cell, triangle) tests at a time (memory bound); triangles of zero
+    projected area are skipped."""
     P = np.asarray(V, float)[:, [0, 2]]
+    F = np.asarray(F, dtype=np.int64).reshape(-1, 3)
     lo, hi = P.min(axis=0), P.max(axis=0)
     span = float(np.max(hi - lo))
-    if span <= 0:
+    if span <= 0 or len(F) == 0:
         return 0.0
     h = span / resolution
     nx, nz = int(np.ceil((hi[0] - lo[0]) / h)) + 1, int(np.ceil((hi[1] - lo[1]) / h)) + 1
-    covered = np.zeros((nx, nz), dtype=bool)
-    for a, b, c in np.asarray(F):
-        pa, pb, pc = P[a], P[b], P[c]
-        tmin = np.floor((np.minimum(np.minimum(pa, pb), pc) - lo) / h).astype(int)
-        tmax = np.ceil((np.maximum(np.maximum(pa, pb), pc) - lo) / h).astype(int)
-        ix = np.arange(max(tmin[0], 0), min(tmax[0] + 1, nx))
-        iz = np.arange(max(tmin[1], 0), min(tmax[1] + 1, nz))
-        if ix.size == 0 or iz.size == 0:
-            continue
-        X, Z = np.meshgrid(lo[0] + (ix + 0.5) * h, lo[1] + (iz + 0.5) * h, indexing="ij")
-        d = (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pc[0] - pa[0]) * (pb[1] - pa[1])
-        if abs(d) < 1e-300:
-            continue
-        l1 = ((pb[0] - X) * (pc[1] - Z) - (pc[0] - X) * (pb[1] - Z)) / d
-        l2 = ((pc[0] - X) * (pa[1] - Z) - (pa[0] - X) * (pc[1] - Z)) / d
+    covered = np.zeros(nx * nz, dtype=bool)
+    pa, pb, pc = P[F[:, 0]], P[F[:, 1]], P[F[:, 2]]
+    tmin = np.floor((np.minimum(np.minimum(pa, pb), pc) - lo) / h).astype(np.int64)
+    tmax = np.ceil((np.maximum(np.maximum(pa, pb), pc) - lo) / h).astype(np.int64)
+    x0, z0 = np.maximum(tmin[:, 0], 0), np.maximum(tmin[:, 1], 0)
+    cx = np.maximum(np.minimum(tmax[:, 0] + 1, nx) - x0, 0)  # cells per triangle along x
+    cz = np.maximum(np.minimum(tmax[:, 1] + 1, nz) - z0, 0)
+    d = (pb[:, 0] - pa[:, 0]) * (pc[:, 1] - pa[:, 1]) - (pc[:, 0] - pa[:, 0]) * (pb[:, 1] - pa[:, 1])
+    keep = np.flatnonzero((cx > 0) & (cz > 0) & ~(np.abs(d) < 1e-300))
+    counts = cx[keep] * cz[keep]
+    start = 0
+    while start < len(keep):
+        # a run of triangles with at most chunk_cells tests in all (at least one triangle)
+        stop = start + max(1, int(np.searchsorted(np.cumsum(counts[start:]), chunk_cells, "right")))
+        t, n = keep[start:stop], counts[start:stop]
+        tri = np.repeat(t, n)  # triangle of each test
+        k = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)  # cell within its box
+        ix = x0[tri] + k // cz[tri]
+        iz = z0[tri] + k % cz[tri]
+        X, Z = lo[0] + (ix + 0.5) * h, lo[1] + (iz + 0.5) * h
+        a, b, c, dd = pa[tri], pb[tri], pc[tri], d[tri]
+        l1 = ((b[:, 0] - X) * (c[:, 1] - Z) - (c[:, 0] - X) * (b[:, 1] - Z)) / dd
+        l2 = ((c[:, 0] - X) * (a[:, 1] - Z) - (a[:, 0] - X) * (c[:, 1] - Z)) / dd
         inside = (l1 >= 0) & (l2 >= 0) & (1 - l1 - l2 >= 0)
-        covered[np.ix_(ix, iz)] |= inside
+        covered[(ix * nz + iz)[inside]] = True
+        start = stop
     return float(covered.sum()) * h * h
 
 

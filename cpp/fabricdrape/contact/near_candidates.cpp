@@ -106,6 +106,11 @@ void refresh_near(NearCandidates& near, const SelfContactCandidates& all,
                                    second.point_triangle.begin(), second.point_triangle.end());
   near.pairs.edge_edge.insert(near.pairs.edge_edge.end(), second.edge_edge.begin(),
                               second.edge_edge.end());
+  // A canonical order (ascending index pairs), whatever the broad phase's list and its
+  // history: the narrow phases sum their pairs' terms in this order, so the forces and the
+  // trajectory do not depend on when the Verlet list was rebuilt or with which margin.
+  std::sort(near.pairs.point_triangle.begin(), near.pairs.point_triangle.end());
+  std::sort(near.pairs.edge_edge.begin(), near.pairs.edge_edge.end());
   near.x_ref_m = x;
   near.reach_m = reach_m;
   near.refreshed_slack_m = near.slack_m;

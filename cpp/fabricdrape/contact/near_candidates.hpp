@@ -55,8 +55,10 @@ bool near_covers_path(const NearCandidates& near, double reach_m,
 
 /// Refreshes `near` at x (3 #V, m, finite): its pairs become those of `all` (broad-phase
 /// candidates valid at x, of the mesh with triangles F and edges E) closer than
-/// reach_m + near.slack_m at x, in the order of `all`. `lanes`: the pairs are split between
-/// two threads (same result). Throws InvalidInput for slack_m not finite and > 0 or
+/// reach_m + near.slack_m at x, each list sorted ascending (a canonical order: the same
+/// pairs in the same order whatever `all`'s order, so the narrow phases' sums and the
+/// trajectory do not depend on the Verlet list's history). `lanes`: the pairs are split
+/// between two threads (same result). Throws InvalidInput for slack_m not finite and > 0 or
 /// reach_m < 0, naming the value.
 void refresh_near(NearCandidates& near, const SelfContactCandidates& all,
                   const Eigen::MatrixX3i& F, const Eigen::MatrixX2i& E,

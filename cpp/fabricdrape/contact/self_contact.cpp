@@ -53,59 +53,6 @@ void SelfContactBarrier::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) 
                          "must have size 3 * #V = " + std::to_string(3 * mass_.size())}});
 }
 
-namespace {
-// The displacement span test: along each axis the displacements x - x_ref span at most
-// margin (it implies the order criterion; used for caches without sorted orders).
-bool span_within_margin(const SelfContactCandidateCache& cache,
-                        const Eigen::Ref<const Eigen::VectorXd>& x) {
-  double lo[3], hi[3];
-  for (int k = 0; k < 3; ++k) lo[k] = hi[k] = x[k] - cache.x_ref_m[k];
-  for (Eigen::Index i = 3; i < x.size(); ++i) {
-    const double d = x[i] - cache.x_ref_m[i];
-    const int k = static_cast<int>(i % 3);
-    lo[k] = std::min(lo[k], d);
-    hi[k] = std::max(hi[k], d);
-  }
-  for (int k = 0; k < 3; ++k)
-    if (!(hi[k] - lo[k] <= cache.margin_m)) return false;
-  return true;
-}
-}  // namespace
-
-bool updated_at(const SelfContactCandidateCache& cache,
-                const Eigen::Ref<const Eigen::VectorXd>& x) {
-  return cache.x_last_m.size() == x.size() && cache.x_last_m == x;
-}
-
-bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x) {
-  if (updated_at(cache, x)) return true;
-  if (cache.x_ref_m.size() != x.size() || x.size() % 3 != 0 || !x.allFinite()) return false;
-  if (x.size() == 0) return true;
-  const Eigen::Index n = x.size() / 3;
-  for (int k = 0; k < 3; ++k)
-    if (cache.order[k].size() != static_cast<size_t>(n) ||
-        cache.sorted_ref_m[k].size() != static_cast<size_t>(n))
-      return span_within_margin(cache, x);
-  // The order criterion (SelfContactCandidateCache). Left-out pairs were more than
-  // T = reach + margin apart along their axis; T is lowered by a relative 1e-9 so that the
-  // rounding of the broad phase's box inflation cannot leave such a pair unchecked (checking
-  // more node pairs only makes the test stricter).
-  const double T = (cache.reach_m + cache.margin_m) * (1.0 - 1e-9);
-  for (int k = 0; k < 3; ++k) {
-    const std::vector<int>& o = cache.order[k];
-    const std::vector<double>& u = cache.sorted_ref_m[k];
-    // Sweep j up the x_ref order; `below` is the largest current coordinate among the nodes
-    // i with u_i <= u_j - T (a prefix of the order, since u is sorted).
-    double below = -std::numeric_limits<double>::infinity();
-    size_t i = 0;
-    for (size_t j = 0; j < o.size(); ++j) {
-      for (; i < j && u[i] <= u[j] - T; ++i) below = std::max(below, x[3 * o[i] + k]);
-      if (!(x[3 * o[j] + k] - below > cache.reach_m)) return false;
-    }
-  }
-  return true;
-}
-
 void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
                                            SelfContactCandidateCache& cache,
                                            TaskPair* lanes) const {
@@ -124,6 +71,7 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
   candidates(x, cache.candidates, cache.margin_m, lanes);
   cache.x_ref_m = x;
   cache.reach_m = reach;
+  cache.edges = E_;
   const int n = num_nodes();
   for (int k = 0; k < 3; ++k) {
     std::vector<int>& o = cache.order[k];

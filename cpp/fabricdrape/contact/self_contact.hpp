@@ -108,7 +108,18 @@ struct SelfContactParameters {
 /// closed in by about a margin. The older test, every node's displacement x - x_ref within
 /// one span of margin per axis (max_i d_ik - min_i d_ik <= margin), implies this one, and a
 /// common translation keeps both. Checked in O(#V) per axis from the nodes sorted by x_ref
-/// (covers()). Mutable state of one caller (e.g. one Simbody State), never shared between
+/// (covers()).
+///
+/// Nodes far apart need not keep their order. A node pair that breaks it (x_ref_jk - x_ref_ik
+/// >= T but x_jk - x_ik <= reach) matters only through the primitives holding i and j, and
+/// these span at most L (the longest edge at x) along any axis: if the two nodes are more
+/// than c = reach + 2 L apart along another axis, no such primitive pair is within reach.
+/// So the order need hold only between nodes within c of each other along both other axes
+/// (the "apart" refinement): two flaps on either side of a sphere may pass each other in
+/// height without a rebuild. Checked with a grid of cells of side >= c over the other two
+/// axes, in O(#V) per axis, only where the plain order test fails.
+///
+/// Mutable state of one caller (e.g. one Simbody State), never shared between
 /// threads; SelfContactBarrier::update_candidates() refreshes it.
 struct SelfContactCandidateCache {
   double margin_m = 5e-3;       ///< extra inflation, m (> 0): larger = rarer rebuilds, more pairs
@@ -121,6 +132,10 @@ struct SelfContactCandidateCache {
   double reach_m = 0.0;
   std::array<std::vector<int>, 3> order;
   std::array<std::vector<double>, 3> sorted_ref_m;
+  /// The cloth's edges (#E x 2 node indices), set by update_candidates() for the "apart"
+  /// refinement (the longest edge bounds a primitive's extent). Without them only the plain
+  /// order criterion applies.
+  Eigen::MatrixX2i edges;
   /// The candidates that can come within reach before the nodes move much (near_candidates.hpp),
   /// kept valid by update_candidates() beside `candidates`: the narrow phases read these.
   NearCandidates near;
@@ -131,13 +146,25 @@ struct SelfContactCandidateCache {
 };
 
 /// True when the cache's candidates are valid at x (3 #V, m): x is finite, of the size the
-/// candidates were found at, and the order criterion of SelfContactCandidateCache holds (or,
-/// for a cache without its sorted orders, the displacement span along each axis is at most
-/// margin). The region where it holds is convex (an intersection of half-spaces in x), so
-/// the candidates are then valid on the whole segment between two such states too and
-/// continuous collision detection can trace them instead of running a broad phase. True at
-/// once at the positions of the last update_candidates() (updated_at()).
+/// candidates were found at, and the order criterion of SelfContactCandidateCache holds
+/// (with its "apart" refinement when the cache has the edges; for a cache without its sorted
+/// orders, the displacement span along each axis is at most margin). True at once at the
+/// positions of the last update_candidates() (updated_at()). covers(x0) and covers(x1) do
+/// NOT make the candidates valid between x0 and x1 (the refinement's region is not convex):
+/// ask covers_path().
 bool covers(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x);
+
+/// True when the cache's candidates are valid at every state of the segment x0 -> x1 (both
+/// 3 #V, m), so that continuous collision detection can trace them instead of running a
+/// broad phase. The plain order criterion (and the span test) hold on the segment when they
+/// hold at both ends (each is an intersection of half-spaces in x). The "apart" refinement
+/// is applied to the nodes' swept intervals: node pairs apart by more than c along another
+/// axis over the whole segment (their intervals x0 -> x1 along it), with L the longer of the
+/// longest edges at the two ends (an edge's length is convex along the segment), need not
+/// keep their order; every other pair must keep it at both ends. covers_path(x, x) ==
+/// covers(x).
+bool covers_path(const SelfContactCandidateCache& cache, const Eigen::Ref<const Eigen::VectorXd>& x0,
+                 const Eigen::Ref<const Eigen::VectorXd>& x1);
 
 /// True when x (3 #V, m) are exactly the positions of the cache's last update_candidates(),
 /// where both its lists are valid (NaN never compares equal).

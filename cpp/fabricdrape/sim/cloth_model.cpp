@@ -198,13 +198,13 @@ double ClothModel::self_safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x
                                       const SelfContactCandidateCache* cache,
                                       CcdPair* limiting, TaskPair* lanes) const {
   if (!self_contact_) return 1.0;
-  // Verlet candidates valid at both ends are valid along the segment (self_contact.hpp)
-  // and hold every pair within thickness + dhat there: the CCD needs no broad phase. The
+  // Verlet candidates valid along the segment (covers_path(), self_contact.hpp) hold every
+  // pair within thickness + dhat there: the CCD needs no broad phase. The
   // swept-box broad phase was measured at ~40 % of a 25 x 25 self-collision run.
   // Of those, the near ones (near_candidates.hpp) hold every pair within reach along the
   // segment while its nodes stay close enough to where they were refreshed; a pair beyond
   // reach all along cannot come within the thickness.
-  if (cache && covers(*cache, x0) && covers(*cache, x1)) {
+  if (cache && covers_path(*cache, x0, x1)) {
     const SelfContactCandidates& c = near_covers_path(cache->near, cache->reach_m, x0, x1)
                                          ? cache->near.pairs
                                          : cache->candidates;

@@ -246,8 +246,8 @@ class ClothModel {
   /// safe), so a step that tunnels cloth through cloth or through a body is refused.
   /// `obstacles_at_start`, `obstacles_at_end`: the obstacles posed at the step's start and
   /// end (a moving obstacle is traced in its own frame).
-  /// `self_cache`: Verlet candidates; when they cover both x0 and x1 (covers()), the
-  /// self-contact CCD traces only their pairs instead of running its own broad phase.
+  /// `self_cache`: Verlet candidates; when they cover the segment x0 -> x1 (covers_path()),
+  /// the self-contact CCD traces only their pairs instead of running its own broad phase.
   /// `lanes`: the self-contact CCD's edge-edge half on the helper thread (same result).
   bool path_admissible(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
                        const Eigen::Ref<const Eigen::VectorXd>& x1_m,

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <random>
 
 #include "fabricdrape/collision/ccd.hpp"
@@ -225,4 +226,35 @@ TEST(NearCandidates, AHelperThreadGivesTheSameListsAndBadInputIsNamed) {
     EXPECT_NE(std::string(e.what()).find("slack_m"), std::string::npos) << e.what();
   }
   EXPECT_THROW(refresh_near(serial, all, B.triangles(), B.edges(), c.x, -1.0), InvalidInput);
+}
+
+TEST(NearCandidates, TheNearListsOrderDoesNotDependOnTheBroadPhases) {
+  // The near pairs come out sorted whatever the order of the broad-phase list they are taken
+  // from (here reversed and shuffled), so that a Verlet list rebuilt at another time or with
+  // another margin gives the same pairs in the same order, and the barrier's sums (hence
+  // the trajectory) the same bits. The gradient from the reordered list is equal bit for bit.
+  const SelfContactParameters P;
+  const test::Crumpled c = test::crumpled(5, 0.3, P.thickness_m + 0.5 * P.dhat_m, 0.3e-3);
+  const SelfContactBarrier B(c.mesh, c.mass);
+  const double reach = B.thickness_m() + B.dhat_m();
+  SelfContactCandidates all;
+  B.candidates(c.x, all, 4e-3);
+  NearCandidates a, b;
+  refresh_near(a, all, c.mesh.triangles(), c.mesh.edges(), c.x, reach);
+  SelfContactCandidates shuffled = all;
+  std::reverse(shuffled.point_triangle.begin(), shuffled.point_triangle.end());
+  std::mt19937 rng(2);
+  std::shuffle(shuffled.edge_edge.begin(), shuffled.edge_edge.end(), rng);
+  ASSERT_NE(shuffled.point_triangle, all.point_triangle);
+  refresh_near(b, shuffled, c.mesh.triangles(), c.mesh.edges(), c.x, reach);
+  EXPECT_GT(a.pairs.point_triangle.size() + a.pairs.edge_edge.size(), 20u);
+  EXPECT_EQ(a.pairs.point_triangle, b.pairs.point_triangle);
+  EXPECT_EQ(a.pairs.edge_edge, b.pairs.edge_edge);
+  EXPECT_TRUE(std::is_sorted(a.pairs.point_triangle.begin(), a.pairs.point_triangle.end()));
+  EXPECT_TRUE(std::is_sorted(a.pairs.edge_edge.begin(), a.pairs.edge_edge.end()));
+  Eigen::VectorXd g1 = Eigen::VectorXd::Zero(c.x.size()), g2 = g1;
+  B.add_gradient(c.x, a.pairs, g1);
+  B.add_gradient(c.x, b.pairs, g2);
+  EXPECT_GT(g1.norm(), 0.0);
+  EXPECT_TRUE(g1 == g2);
 }

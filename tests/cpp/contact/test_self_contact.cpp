@@ -471,6 +471,136 @@ TEST(SelfContact, CcdOverCachedCandidatesEqualsTheBroadPhaseCcd) {
                InvalidInput);
 }
 
+namespace {
+// Three flat 5 x 5 cm sheets (1 cm grid): A at y = 0, B resting on A (at `sep` above it,
+// shifted by 3 mm and turned by 0.3 rad, so that their pairs are within reach) and C,
+// 30 cm away along x, 10 cm above them. Nodes: A 0-35, B 36-71, C 72-107.
+struct ThreeSheets {
+  ClothMesh mesh;
+  Eigen::VectorXd x, mass;
+  int c0 = 72;  // C's first node
+};
+ThreeSheets three_sheets(double sep) {
+  const ClothMesh s = make_rectangle(0.05, 0.05, 6, 6);
+  ThreeSheets t{two_sheets(two_sheets(s, s), s), {}, {}};
+  t.x.resize(3 * t.mesh.num_nodes());
+  place(s, 0, 0, 0, 0, t.x);
+  const double ca = std::cos(0.3), sa = std::sin(0.3);
+  for (int i = 0; i < s.num_nodes(); ++i) {
+    const double u = s.pattern_uv_m()(i, 0) - 0.025, v = s.pattern_uv_m()(i, 1) - 0.025;
+    t.x.segment<3>(3 * (36 + i)) = Eigen::Vector3d(0.028 + ca * u - sa * v, sep, 0.028 + sa * u + ca * v);
+  }
+  place(s, 72, 0.3, 0.1, 0, t.x);
+  t.mass = t.mesh.lumped_masses_kg({test::kCrumpledRho, test::kCrumpledRho});
+  return t;
+}
+// C's nodes moved by d.
+Eigen::VectorXd move_c(const ThreeSheets& t, Eigen::VectorXd x, const Eigen::Vector3d& d) {
+  for (int i = t.c0; 3 * i < x.size(); ++i) x.segment<3>(3 * i) += d;
+  return x;
+}
+}  // namespace
+
+TEST(SelfContact, FarApartNodesMayPassEachOtherWithoutARebuild) {
+  // The "apart" refinement (self_contact.hpp). C drops from 10 cm above the resting pair A-B
+  // to 10 cm below it while 25 cm away along x: every C node passes every A and B node in
+  // height, which the plain order criterion forbids (a cache without its edges), but the
+  // refinement allows, and the cached candidates give the fresh broad phase's barrier and
+  // gradient (to round-off) at every such state, with random node noise of up to 0.1 margin
+  // on top, while A and B are in contact. C moved over A instead (10 mm above it, within
+  // reach of nothing but near in x and z) is refused by both.
+  const SelfContactParameters P;
+  const ThreeSheets t = three_sheets(P.thickness_m + 0.5 * P.dhat_m);
+  const SelfContactBarrier B(t.mesh, t.mass);
+  SelfContactCandidateCache cache;
+  cache.margin_m = 2e-3;
+  B.update_candidates(t.x, cache);
+  ASSERT_EQ(cache.rebuilds, 1);
+  SelfContactCandidateCache plain = cache;  // the same list without the refinement
+  plain.edges.resize(0, 2);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  int compared = 0;
+  for (int k = 0; k < 20; ++k) {
+    Eigen::VectorXd x = move_c(t, t.x, Eigen::Vector3d(0.0, -0.1 - 0.01 * k, 0.0));
+    for (Eigen::Index i = 0; i < x.size(); ++i) x[i] += (k % 2 ? 0.1 : 0.0) * cache.margin_m * U(rng);
+    if (!B.admissible(x)) continue;
+    ASSERT_FALSE(covers(plain, x)) << k;
+    ASSERT_TRUE(covers(cache, x)) << k;
+    B.update_candidates(x, cache);
+    SelfContactCandidates fresh;
+    B.candidates(x, fresh);
+    Eigen::VectorXd g1 = Eigen::VectorXd::Zero(x.size()), g2 = g1;
+    B.add_gradient(x, cache.near.pairs, g1);
+    B.add_gradient(x, fresh, g2);
+    const double e = B.value(x, fresh);
+    EXPECT_GT(e, 0.0);  // A and B are in contact: the comparison is not empty
+    EXPECT_NEAR(B.value(x, cache.near.pairs), e, 1e-12 * e);
+    EXPECT_LE((g1 - g2).norm(), 1e-12 * g2.norm());
+    ++compared;
+  }
+  EXPECT_GE(compared, 15);
+  EXPECT_EQ(cache.rebuilds, 1);
+  const Eigen::VectorXd over = move_c(t, t.x, Eigen::Vector3d(-0.3, -0.09, 0.0));
+  EXPECT_FALSE(covers(cache, over));
+  EXPECT_FALSE(covers(plain, over));
+  // C laid on B, within reach of it, where the list (made with C 10 cm away) has no pair
+  // of C's: a cache that called this covered would miss those pairs.
+  const Eigen::VectorXd on_b =
+      move_c(t, t.x, Eigen::Vector3d(-0.3 + 0.003, 2.0 * (P.thickness_m + 0.5 * P.dhat_m) - 0.1, 0.002));
+  ASSERT_TRUE(B.admissible(on_b));
+  SelfContactCandidates fresh;
+  B.candidates(on_b, fresh);
+  bool c_pair = false;
+  for (const auto& pt : fresh.point_triangle) c_pair |= pt[0] >= t.c0 && t.mesh.triangles()(pt[1], 0) < t.c0;
+  EXPECT_TRUE(c_pair);
+  EXPECT_FALSE(covers(cache, on_b));
+  B.update_candidates(on_b, cache);
+  EXPECT_EQ(cache.rebuilds, 2);
+}
+
+TEST(SelfContact, CoversPathTracesTheSweptIntervals) {
+  // Each end of a step may be covered through the refinement while the step between them is
+  // not: C passing from below-right of the pair A-B to above-left of it crosses it on the
+  // way (the broad-phase CCD stops it) although at both ends it is 25 cm from A and B along
+  // one axis. covers_path() is then false; for C dropping straight down far to the side it
+  // is true, and the cached CCD equals the broad phase's.
+  const SelfContactParameters P;
+  const ThreeSheets t = three_sheets(P.thickness_m + 0.5 * P.dhat_m);
+  const SelfContactBarrier B(t.mesh, t.mass);
+  SelfContactCandidateCache cache;
+  cache.margin_m = 2e-3;
+  B.update_candidates(t.x, cache);
+  const double th = B.thickness_m();
+  const Eigen::VectorXd below = move_c(t, t.x, Eigen::Vector3d(0.0, -0.2, 0.0));
+  const Eigen::VectorXd above_left = move_c(t, t.x, Eigen::Vector3d(-0.6, 0.0, 0.0));
+  ASSERT_TRUE(covers(cache, below));
+  ASSERT_TRUE(covers(cache, above_left));
+  EXPECT_FALSE(covers_path(cache, below, above_left));
+  EXPECT_LT(max_safe_fraction(t.mesh, below, above_left, th), 1.0);
+  EXPECT_EQ(max_safe_fraction(t.mesh, below, above_left, th, cache.candidates.point_triangle,
+                              cache.candidates.edge_edge),
+            1.0);  // what tracing the list alone would have allowed
+  EXPECT_TRUE(covers_path(cache, t.x, below));
+  EXPECT_EQ(max_safe_fraction(t.mesh, t.x, below, th, cache.candidates.point_triangle,
+                              cache.candidates.edge_edge),
+            max_safe_fraction(t.mesh, t.x, below, th));
+  EXPECT_TRUE(covers_path(cache, below, below) == covers(cache, below));
+  // A step ending with C on B, within reach of pairs the list does not hold: refused
+  // whichever end breaks the order.
+  const Eigen::VectorXd on_b =
+      move_c(t, t.x, Eigen::Vector3d(-0.3 + 0.003, 2.0 * (P.thickness_m + 0.5 * P.dhat_m) - 0.1, 0.002));
+  EXPECT_FALSE(covers_path(cache, t.x, on_b));
+  EXPECT_FALSE(covers_path(cache, on_b, t.x));
+  // The same from 12.6 cm to its right and 3 mm higher, a start whose own coordinates keep
+  // every order the swept cells ask for (C more than reach above B, more than T to its
+  // right): only the step's end breaks the order.
+  const Eigen::VectorXd beside = move_c(t, on_b, Eigen::Vector3d(0.126, 0.003, 0.0));
+  ASSERT_TRUE(covers(cache, beside));
+  EXPECT_FALSE(covers_path(cache, beside, on_b));
+  EXPECT_FALSE(covers_path(cache, on_b, beside));
+}
+
 TEST(SelfContact, BroadPhaseWithAHelperThreadGivesTheSameCandidates) {
   // The crumpled sheet above: candidates() and update_candidates() with the edge-edge broad
   // phase on a helper thread give the same lists, in the same order.
