@@ -21,7 +21,9 @@ reproducible on the machine at hand. It has two halves:
        python bench/blender_sphere.py --check /tmp/blender_sphere
 
    counts the exact self-intersections (CGAL, as metrics.json's `self_intersections`) of
-   every frame, and the nodes inside the sphere.
+   every frame, and the nodes inside the sphere. `python bench/blender_sphere.py` alone
+   runs both halves (Blender in a temporary directory), or says it skipped when there is no
+   `blender` on PATH (so `./setup.sh bench` passes without it).
 
 Blender's default vertex mass (0.3 kg, 750 kg for this cloth) with its default air damping
 barely lets the light cloth fall; its defaults' 0.3 kg with no air damping let it slide off
@@ -92,18 +94,16 @@ def blender_main(argv: list[str]) -> int:
     return 0
 
 
-def check_main(argv: list[str]) -> int:
+def check_frames(out: Path) -> int:
+    """Prints each frame's exact self-intersections (CGAL) and nodes inside the sphere."""
     import numpy as np
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "py"))
     from fabricdrape import _core
 
-    p = argparse.ArgumentParser(description="self-intersections of the frames Blender wrote")
-    p.add_argument("--check", type=Path, required=True, help="the directory given to --out")
-    args = p.parse_args(argv)
-    files = sorted(args.check.glob("frame_*.obj"))
+    files = sorted(out.glob("frame_*.obj"))
     if not files:
-        raise SystemExit(f"{args.check}: no frame_*.obj files (run the Blender half first)")
+        raise SystemExit(f"{out}: no frame_*.obj files (run the Blender half first)")
     worst = 0
     for path in files:
         lines = path.read_text().splitlines()
@@ -118,6 +118,34 @@ def check_main(argv: list[str]) -> int:
     return 0
 
 
+def outside_main(argv: list[str]) -> int:
+    import shutil
+    import subprocess
+    import tempfile
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--check", type=Path, help="only check the frames in this directory")
+    p.add_argument("--blender", default="blender", help="the Blender executable")
+    p.add_argument("--no-self-collision", action="store_true")
+    args = p.parse_args(argv)
+    if args.check:
+        return check_frames(args.check)
+    exe = shutil.which(args.blender)
+    if exe is None:  # ./setup.sh bench runs every benchmark; Blender is optional
+        print(f"skipped: no {args.blender!r} on PATH (Debian: apt install blender)")
+        return 0
+    with tempfile.TemporaryDirectory() as out:
+        cmd = [exe, "-b", "-noaudio", "--python", str(Path(__file__).resolve()), "--",
+               "--out", out] + (["--no-self-collision"] if args.no_self_collision else [])
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        lines = [s for s in run.stdout.splitlines() if s.startswith("blender ")]
+        if run.returncode != 0 or not lines:
+            raise SystemExit(f"{' '.join(cmd)} failed ({run.returncode}):\n{run.stdout[-2000:]}"
+                             f"{run.stderr[-2000:]}")
+        print(lines[-1])
+        return check_frames(Path(out))
+
+
 def in_blender() -> bool:
     try:
         import bpy  # noqa: F401
@@ -129,4 +157,4 @@ def in_blender() -> bool:
 if __name__ == "__main__":
     if in_blender():
         sys.exit(blender_main(sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []))
-    sys.exit(check_main(sys.argv[1:]))
+    sys.exit(outside_main(sys.argv[1:]))

@@ -43,10 +43,11 @@ def projected_area_m2(V: np.ndarray, F: np.ndarray, resolution: int = 600,
     d = (pb[:, 0] - pa[:, 0]) * (pc[:, 1] - pa[:, 1]) - (pc[:, 0] - pa[:, 0]) * (pb[:, 1] - pa[:, 1])
     keep = np.flatnonzero((cx > 0) & (cz > 0) & ~(np.abs(d) < 1e-300))
     counts = cx[keep] * cz[keep]
+    done = np.concatenate([[0], np.cumsum(counts)])  # tests before each triangle
     start = 0
     while start < len(keep):
         # a run of triangles with at most chunk_cells tests in all (at least one triangle)
-        stop = start + max(1, int(np.searchsorted(np.cumsum(counts[start:]), chunk_cells, "right")))
+        stop = max(start + 1, int(np.searchsorted(done, done[start] + chunk_cells, "right")) - 1)
         t, n = keep[start:stop], counts[start:stop]
         tri = np.repeat(t, n)  # triangle of each test
         k = np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)  # cell within its box

@@ -499,6 +499,21 @@ Eigen::VectorXd move_c(const ThreeSheets& t, Eigen::VectorXd x, const Eigen::Vec
   for (int i = t.c0; 3 * i < x.size(); ++i) x.segment<3>(3 * i) += d;
   return x;
 }
+// The scene with its barrier and a Verlet list built at its start (margin 2 mm).
+struct ThreeSheetsList {
+  SelfContactParameters P;
+  ThreeSheets t = three_sheets(P.thickness_m + 0.5 * P.dhat_m);
+  SelfContactBarrier B{t.mesh, t.mass};
+  SelfContactCandidateCache cache;
+  ThreeSheetsList() {
+    cache.margin_m = 2e-3;
+    B.update_candidates(t.x, cache);
+  }
+  // C laid on B, within reach of it: the list, made with C 10 cm away, has no pair of C's.
+  Eigen::VectorXd c_on_b() const {
+    return move_c(t, t.x, Eigen::Vector3d(-0.3 + 0.003, 2.0 * (P.thickness_m + 0.5 * P.dhat_m) - 0.1, 0.002));
+  }
+};
 }  // namespace
 
 TEST(SelfContact, FarApartNodesMayPassEachOtherWithoutARebuild) {
@@ -509,12 +524,10 @@ TEST(SelfContact, FarApartNodesMayPassEachOtherWithoutARebuild) {
   // gradient (to round-off) at every such state, with random node noise of up to 0.1 margin
   // on top, while A and B are in contact. C moved over A instead (10 mm above it, within
   // reach of nothing but near in x and z) is refused by both.
-  const SelfContactParameters P;
-  const ThreeSheets t = three_sheets(P.thickness_m + 0.5 * P.dhat_m);
-  const SelfContactBarrier B(t.mesh, t.mass);
-  SelfContactCandidateCache cache;
-  cache.margin_m = 2e-3;
-  B.update_candidates(t.x, cache);
+  ThreeSheetsList s;
+  const ThreeSheets& t = s.t;
+  const SelfContactBarrier& B = s.B;
+  SelfContactCandidateCache& cache = s.cache;
   ASSERT_EQ(cache.rebuilds, 1);
   SelfContactCandidateCache plain = cache;  // the same list without the refinement
   plain.edges.resize(0, 2);
@@ -544,10 +557,8 @@ TEST(SelfContact, FarApartNodesMayPassEachOtherWithoutARebuild) {
   const Eigen::VectorXd over = move_c(t, t.x, Eigen::Vector3d(-0.3, -0.09, 0.0));
   EXPECT_FALSE(covers(cache, over));
   EXPECT_FALSE(covers(plain, over));
-  // C laid on B, within reach of it, where the list (made with C 10 cm away) has no pair
-  // of C's: a cache that called this covered would miss those pairs.
-  const Eigen::VectorXd on_b =
-      move_c(t, t.x, Eigen::Vector3d(-0.3 + 0.003, 2.0 * (P.thickness_m + 0.5 * P.dhat_m) - 0.1, 0.002));
+  // C laid on B: a cache that called this covered would miss C's pairs.
+  const Eigen::VectorXd on_b = s.c_on_b();
   ASSERT_TRUE(B.admissible(on_b));
   SelfContactCandidates fresh;
   B.candidates(on_b, fresh);
@@ -565,13 +576,10 @@ TEST(SelfContact, CoversPathTracesTheSweptIntervals) {
   // way (the broad-phase CCD stops it) although at both ends it is 25 cm from A and B along
   // one axis. covers_path() is then false; for C dropping straight down far to the side it
   // is true, and the cached CCD equals the broad phase's.
-  const SelfContactParameters P;
-  const ThreeSheets t = three_sheets(P.thickness_m + 0.5 * P.dhat_m);
-  const SelfContactBarrier B(t.mesh, t.mass);
-  SelfContactCandidateCache cache;
-  cache.margin_m = 2e-3;
-  B.update_candidates(t.x, cache);
-  const double th = B.thickness_m();
+  const ThreeSheetsList s;
+  const ThreeSheets& t = s.t;
+  const SelfContactCandidateCache& cache = s.cache;
+  const double th = s.B.thickness_m();
   const Eigen::VectorXd below = move_c(t, t.x, Eigen::Vector3d(0.0, -0.2, 0.0));
   const Eigen::VectorXd above_left = move_c(t, t.x, Eigen::Vector3d(-0.6, 0.0, 0.0));
   ASSERT_TRUE(covers(cache, below));
@@ -588,8 +596,7 @@ TEST(SelfContact, CoversPathTracesTheSweptIntervals) {
   EXPECT_TRUE(covers_path(cache, below, below) == covers(cache, below));
   // A step ending with C on B, within reach of pairs the list does not hold: refused
   // whichever end breaks the order.
-  const Eigen::VectorXd on_b =
-      move_c(t, t.x, Eigen::Vector3d(-0.3 + 0.003, 2.0 * (P.thickness_m + 0.5 * P.dhat_m) - 0.1, 0.002));
+  const Eigen::VectorXd on_b = s.c_on_b();
   EXPECT_FALSE(covers_path(cache, t.x, on_b));
   EXPECT_FALSE(covers_path(cache, on_b, t.x));
   // The same from 12.6 cm to its right and 3 mm higher, a start whose own coordinates keep
