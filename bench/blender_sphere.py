@@ -25,9 +25,11 @@ reproducible on the machine at hand. It has two halves:
    runs both halves (Blender in a temporary directory), or says it skipped when there is no
    `blender` on PATH (so `./setup.sh bench` passes without it).
 
-Blender's default vertex mass (0.3 kg, 750 kg for this cloth) with its default air damping
-barely lets the light cloth fall; its defaults' 0.3 kg with no air damping let it slide off
-the sphere: neither drapes, so the script sets a mass like fabricdrape's fabric. The
+Neither Blender default drapes here: with its default vertex mass (0.3 kg, 750 kg for this
+cloth), with or without air damping, the cloth ended 2.5-3.4 m below the sphere after 2 s;
+with 125 g/m^2 and its default air damping (1) it had hardly fallen. So the script sets the
+mass of a fabric like fabricdrape's and no air damping (fabricdrape's air drag is a
+physical pressure drag, not Blender's per-vertex damping). The
 models differ (Blender: mass-spring with fixed sub-steps; fabricdrape: the measured
 continuum shell with error control), so the comparison is of wall time for a like drape,
 not of the same physics.
