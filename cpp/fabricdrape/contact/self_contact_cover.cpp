@@ -174,16 +174,17 @@ bool covers_path(const SelfContactCandidateCache& cache, const Eigen::Ref<const 
   const Eigen::Index n = x0.size() / 3;
   if (!has_orders(cache, n))
     return span_within_margin(cache, x0) && (same || span_within_margin(cache, x1));
-  const bool refine = cache.edges.rows() > 0 && cache.edges.minCoeff() >= 0 &&
-                      cache.edges.maxCoeff() < n;
-  double c = -1.0;  // reach + 2 L, computed when first needed
+  double c = -1.0;  // reach + 2 L, computed when the plain sweep first fails
   for (int k = 0; k < 3; ++k) {
     if (order_holds(cache, x0, k) && (same || order_holds(cache, x1, k))) continue;
-    if (!refine) return false;
-    if (c < 0.0)
+    if (c < 0.0) {
+      const bool refine = cache.edges.rows() > 0 && cache.edges.minCoeff() >= 0 &&
+                          cache.edges.maxCoeff() < n;
+      if (!refine) return false;
       c = (cache.reach_m + 2.0 * std::max(longest_edge_m(cache.edges, x0),
                                           same ? 0.0 : longest_edge_m(cache.edges, x1))) *
           (1.0 + 1e-9);
+    }
     if (!apart_order_holds(cache, x0, x1, k, c)) return false;
   }
   return true;

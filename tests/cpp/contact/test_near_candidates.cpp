@@ -15,6 +15,7 @@
 #include "fabricdrape/common/error.hpp"
 #include "fabricdrape/contact/self_contact.hpp"
 #include "support/crumpled_sheets.hpp"
+#include "support/fresh_barrier.hpp"
 
 using namespace fabricdrape;
 
@@ -42,15 +43,7 @@ TEST(NearCandidates, NearPairsGiveTheFullListsBarrierWhileTheyCover) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(-1, 1);
   const auto matches_fresh = [&](const Eigen::VectorXd& x) {
-    SelfContactCandidates fresh;
-    B.candidates(x, fresh);
-    Eigen::VectorXd g1 = Eigen::VectorXd::Zero(x.size()), g2 = g1;
-    B.add_gradient(x, cache.near.pairs, g1);
-    B.add_gradient(x, fresh, g2);
-    const double v = B.value(x, fresh);
-    EXPECT_GT(v, 0.0);  // pairs are active: the comparison is not empty
-    EXPECT_NEAR(B.value(x, cache.near.pairs), v, 1e-12 * v);
-    EXPECT_LE((g1 - g2).norm(), 1e-12 * g2.norm());
+    const SelfContactCandidates fresh = test::expect_fresh_barrier(B, x, cache.near.pairs);
     std::vector<SelfContactKinematics> k1, k2;  // the same active pairs
     B.kinematics(x, cache.near.pairs, k1);
     B.kinematics(x, fresh, k2);

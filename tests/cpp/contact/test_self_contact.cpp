@@ -22,6 +22,7 @@
 #include "fabricdrape/common/error.hpp"
 #include "support/fd_check.hpp"
 #include "support/crumpled_sheets.hpp"
+#include "support/fresh_barrier.hpp"
 
 using namespace fabricdrape;
 using test::Crumpled;
@@ -541,15 +542,7 @@ TEST(SelfContact, FarApartNodesMayPassEachOtherWithoutARebuild) {
     ASSERT_FALSE(covers(plain, x)) << k;
     ASSERT_TRUE(covers(cache, x)) << k;
     B.update_candidates(x, cache);
-    SelfContactCandidates fresh;
-    B.candidates(x, fresh);
-    Eigen::VectorXd g1 = Eigen::VectorXd::Zero(x.size()), g2 = g1;
-    B.add_gradient(x, cache.near.pairs, g1);
-    B.add_gradient(x, fresh, g2);
-    const double e = B.value(x, fresh);
-    EXPECT_GT(e, 0.0);  // A and B are in contact: the comparison is not empty
-    EXPECT_NEAR(B.value(x, cache.near.pairs), e, 1e-12 * e);
-    EXPECT_LE((g1 - g2).norm(), 1e-12 * g2.norm());
+    test::expect_fresh_barrier(B, x, cache.near.pairs);  // A and B in contact: not empty
     ++compared;
   }
   EXPECT_GE(compared, 15);
