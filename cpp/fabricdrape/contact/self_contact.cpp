@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "fabricdrape/collision/box_broad_phase.hpp"
 #include "fabricdrape/collision/distance_bound.hpp"
@@ -53,6 +54,25 @@ void SelfContactBarrier::check_size(const Eigen::Ref<const Eigen::VectorXd>& x) 
                          "must have size 3 * #V = " + std::to_string(3 * mass_.size())}});
 }
 
+namespace {
+// Exchanges the two caches' lists (the broad phase's with its sorted orders, and the near
+// one), keeping each cache's settings and counters (margin_m, near.slack_m, rebuilds, ...).
+void swap_lists(SelfContactCandidateCache& a, SelfContactCandidateCache& b) {
+  using std::swap;
+  swap(a.x_ref_m, b.x_ref_m);
+  swap(a.candidates, b.candidates);
+  swap(a.reach_m, b.reach_m);
+  swap(a.order, b.order);
+  swap(a.sorted_ref_m, b.sorted_ref_m);
+  swap(a.edges, b.edges);
+  swap(a.x_last_m, b.x_last_m);
+  swap(a.near.reach_m, b.near.reach_m);
+  swap(a.near.refreshed_slack_m, b.near.refreshed_slack_m);
+  swap(a.near.x_ref_m, b.near.x_ref_m);
+  swap(a.near.pairs, b.near.pairs);
+}
+}  // namespace
+
 void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,
                                            SelfContactCandidateCache& cache,
                                            TaskPair* lanes) const {
@@ -62,11 +82,26 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
                        {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
   const double reach = params_.thickness_m + params_.dhat_m;
   if (cache.reach_m == reach && updated_at(cache, x)) return;  // both lists hold there
-  if (cache.reach_m == reach && covers(cache, x)) {
+  const auto covered_by = [&](const SelfContactCandidateCache& list) {
+    return list.reach_m == reach && list.margin_m == cache.margin_m && covers(list, x);
+  };
+  const bool current = covered_by(cache);
+  if (current || (!cache.previous.empty() && covered_by(cache.previous.front()))) {
+    if (!current) {
+      swap_lists(cache, cache.previous.front());
+      ++cache.swaps;
+    }
     if (!near_covers(cache.near, reach, x))
       refresh_near(cache.near, cache.candidates, F_, E_, x, reach, lanes);
     cache.x_last_m = x;
     return;
+  }
+  // A rebuild: the current list, if any, becomes the previous one (and the rebuild reuses
+  // the storage of the one before).
+  if (cache.reach_m > 0) {
+    if (cache.previous.empty()) cache.previous.emplace_back();
+    swap_lists(cache, cache.previous.front());
+    cache.previous.front().margin_m = cache.margin_m;
   }
   candidates(x, cache.candidates, cache.margin_m, lanes);
   cache.x_ref_m = x;

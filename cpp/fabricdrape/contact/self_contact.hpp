@@ -143,6 +143,15 @@ struct SelfContactCandidateCache {
   /// a repeated call at the same positions returns at once, and covers() is true there
   /// without its sweeps (updated_at()).
   Eigen::VectorXd x_last_m;
+  /// The list the last rebuild replaced, with its sorted orders and near list (empty before
+  /// the second rebuild; its own `previous` and counters unused). A state this list does
+  /// not cover but that one does gets it back by a swap instead of a broad phase: a trial
+  /// state far off (an extrapolation through a barrier, a Newton iterate that overshot) is
+  /// usually followed by states near the one before it. On Example 1 with self-collision
+  /// (2026-12-25), 141 of 456 rebuilds were of states that the list before the last rebuild
+  /// covered.
+  std::vector<SelfContactCandidateCache> previous;
+  long swaps = 0;  ///< times `previous` was swapped back in instead of a rebuild
 };
 
 /// True when the cache's candidates are valid at x (3 #V, m): x is finite, of the size the
@@ -261,7 +270,8 @@ class SelfContactBarrier : public EnergyTerm {
   void candidates(const Eigen::Ref<const Eigen::VectorXd>& x, SelfContactCandidates& out,
                   double extra_margin_m = 0.0, TaskPair* lanes = nullptr) const;
   /// Makes cache.candidates valid at x (3 #V, m, finite): reuses them while covers(cache, x),
-  /// else runs the broad phase at x and records x_ref, reach and the sorted orders. Then
+  /// else swaps cache.previous back in if it covers x, else runs the broad phase at x (the
+  /// current list becoming cache.previous) and records x_ref, reach and the sorted orders. Then
   /// makes cache.near valid at x (near_covers()), refreshing it from the candidates at x
   /// after a broad phase or when the nodes have moved too far since its last refresh.
   void update_candidates(const Eigen::Ref<const Eigen::VectorXd>& x,

@@ -563,6 +563,46 @@ TEST(SelfContact, FarApartNodesMayPassEachOtherWithoutARebuild) {
   EXPECT_EQ(cache.rebuilds, 2);
 }
 
+TEST(SelfContact, TheListBeforeTheLastRebuildIsSwappedBackWhereItCovers) {
+  // C laid on B forces a rebuild; C back 30 cm away, which the new list does not cover but
+  // the one before does, gets the old list swapped back in instead of a rebuild, and C on B
+  // again the new one. C on B shifted by 1 cm, which neither list covers,
+  // is rebuilt. At each state the near pairs give the fresh broad phase's barrier and
+  // gradient (to round-off; A and B are in contact throughout, and C with B but at the start).
+  ThreeSheetsList s;
+  const SelfContactBarrier& B = s.B;
+  SelfContactCandidateCache& cache = s.cache;
+  ASSERT_TRUE(cache.previous.empty());
+  const Eigen::VectorXd on_b = s.c_on_b();
+  B.update_candidates(on_b, cache);
+  ASSERT_EQ(cache.rebuilds, 2);
+  ASSERT_EQ(cache.previous.size(), 1u);
+  // C back 30 cm to the side, level with A: apart along x, which the new list does not
+  // allow (C passes A and B along x within reach of them along z), but the first one does.
+  const Eigen::VectorXd back = move_c(s.t, s.t.x, Eigen::Vector3d(0.0, -0.1, 0.0));
+  ASSERT_FALSE(covers(cache, back));
+  ASSERT_TRUE(covers(cache.previous.front(), back));
+  B.update_candidates(back, cache);
+  EXPECT_EQ(cache.rebuilds, 2);
+  EXPECT_EQ(cache.swaps, 1);
+  EXPECT_EQ(cache.x_ref_m, s.t.x);  // the first list's
+  test::expect_fresh_barrier(B, back, cache.near.pairs);
+  B.update_candidates(on_b, cache);
+  EXPECT_EQ(cache.rebuilds, 2);
+  EXPECT_EQ(cache.swaps, 2);
+  EXPECT_EQ(cache.x_ref_m, on_b);
+  test::expect_fresh_barrier(B, on_b, cache.near.pairs);
+  const Eigen::VectorXd shifted = move_c(s.t, on_b, Eigen::Vector3d(0.01, 0.0, 0.01));
+  ASSERT_TRUE(B.admissible(shifted));
+  ASSERT_FALSE(covers(cache, shifted));
+  ASSERT_FALSE(covers(cache.previous.front(), shifted));
+  B.update_candidates(shifted, cache);
+  EXPECT_EQ(cache.rebuilds, 3);
+  EXPECT_EQ(cache.swaps, 2);
+  EXPECT_EQ(cache.previous.front().x_ref_m, on_b);
+  test::expect_fresh_barrier(B, shifted, cache.near.pairs);
+}
+
 TEST(SelfContact, CoversPathTracesTheSweptIntervals) {
   // Each end of a step may be covered through the refinement while the step between them is
   // not: C passing from below-right of the pair A-B to above-left of it crosses it on the
