@@ -566,9 +566,9 @@ TEST(SelfContact, FarApartNodesMayPassEachOtherWithoutARebuild) {
 TEST(SelfContact, TheListBeforeTheLastRebuildIsSwappedBackWhereItCovers) {
   // C laid on B forces a rebuild; C back 30 cm away, which the new list does not cover but
   // the one before does, gets the old list swapped back in instead of a rebuild, and C on B
-  // again the new one. C on B shifted by 1 cm, which neither list covers,
-  // is rebuilt. At each state the near pairs give the fresh broad phase's barrier and
-  // gradient (to round-off; A and B are in contact throughout, and C with B but at the start).
+  // again the new one. C on B shifted by 1 cm, which neither list covers, is rebuilt. At
+  // each state the near pairs give the fresh broad phase's barrier and gradient (to
+  // round-off; A and B are in contact throughout, C and B wherever C lies on B).
   ThreeSheetsList s;
   const SelfContactBarrier& B = s.B;
   SelfContactCandidateCache& cache = s.cache;
