@@ -77,6 +77,14 @@ void define_drape(py::module_& m) {
       .def(py::init<>())
       .def_readwrite("rms_speed_m_s", &RestTolerances::rms_speed_m_s)
       .def_readwrite("max_relative_force", &RestTolerances::max_relative_force);
+  py::class_<SelfContactUpkeep>(m, "SelfContactUpkeep",
+                                "Self-contact Verlet list upkeep so far (counts)")
+      .def_readonly("rebuilds", &SelfContactUpkeep::rebuilds, "broad phases run")
+      .def_readonly("swaps", &SelfContactUpkeep::swaps,
+                    "spare lists swapped back in instead of a broad phase")
+      .def_readonly("near_refreshes", &SelfContactUpkeep::near_refreshes,
+                    "near lists refreshed (one at each rebuild, and between them)");
+
   py::class_<Drape>(m, "Drape", "Time integration of a Scene.")
       .def(py::init<Scene&, DrapeOptions>(), py::arg("scene"), py::arg("options") = DrapeOptions(),
            py::keep_alive<1, 2>())
@@ -96,6 +104,8 @@ void define_drape(py::module_& m) {
                              "converged steps refused by the energy guard")
       .def_property_readonly("ccd_refusals", &Drape::ccd_refusals,
                              "converged steps refused by continuous collision detection")
+      .def("self_contact_upkeep", &Drape::self_contact_upkeep,
+           "self-contact Verlet list upkeep so far (zeros without self-collision)")
       .def("kinetic_energy_J", &Drape::kinetic_energy_J)
       .def("rms_speed_m_s", &Drape::rms_speed_m_s)
       .def("max_relative_force", &Drape::max_relative_force)

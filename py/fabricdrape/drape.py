@@ -204,6 +204,8 @@ class Run:
                        "ccd_refusals": 0, "energy_refusals": 0,
                        "newton_restarts": 0, "newton_backtracks": 0,
                        "inadmissible_predictors": 0, "newton_divergences": 0,
+                       "self_contact_rebuilds": 0, "self_contact_swaps": 0,
+                       "self_contact_near_refreshes": 0,
                        "time_in_forces_s": 0.0, "time_in_jacobians_s": 0.0,
                        "time_in_factorization_s": 0.0, "time_in_solves_s": 0.0}
 
@@ -289,6 +291,7 @@ class Run:
     def metrics(self) -> dict:
         V, x = self.V, np.asarray(self.drape.x)
         st = self.drape.stats()
+        upkeep = self.drape.self_contact_upkeep()
         obst = self.drape.obstacles()
         strains = self.model.strains(x)
         flat = float(np.sum(self.scene.mesh.rest_area_m2))
@@ -307,6 +310,10 @@ class Run:
             "newton_backtracks": st.newton_backtracks,
             "inadmissible_predictors": st.inadmissible_predictors,
             "newton_divergences": st.newton_divergences,
+            # self-contact Verlet list: broad phases, spare lists swapped back, near refreshes
+            "self_contact_rebuilds": upkeep.rebuilds,
+            "self_contact_swaps": upkeep.swaps,
+            "self_contact_near_refreshes": upkeep.near_refreshes,
             "time_in_forces_s": st.forces_time_s,
             "time_in_jacobians_s": st.jacobians_time_s,
             "time_in_factorization_s": st.factorization_time_s,

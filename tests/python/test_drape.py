@@ -103,6 +103,23 @@ def test_one_and_two_threads_give_the_same_drape():
                    options=EngineOptions(threads=t)) for t in (1, 2)]
     assert results[0].metrics["steps"] == results[1].metrics["steps"] > 10
     assert np.array_equal(results[0].V, results[1].V)
+    for k in ("self_contact_rebuilds", "self_contact_swaps", "self_contact_near_refreshes"):
+        assert results[0].metrics[k] == results[1].metrics[k], k
+
+
+def test_the_verlet_upkeep_is_counted_with_self_collision_only():
+    """metrics.json's self_contact_* counters: each rebuild of a Verlet list refreshes its
+    near list, so near refreshes >= rebuilds >= 1 (the first list); without self-collision
+    there is no list."""
+    mesh = _core.make_rectangle(0.3, 0.3, 7, 7)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.12)
+    scene = DrapeScene("sphere", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.sphere(0.1)])
+    on, off = (run(scene, time_s=0.2, progress=False, render=False,
+                   options=EngineOptions(self_collision=sc)).metrics for sc in (True, False))
+    assert 1 <= on["self_contact_rebuilds"] <= on["self_contact_near_refreshes"]
+    assert on["self_contact_swaps"] >= 0
+    assert (off["self_contact_rebuilds"], off["self_contact_swaps"],
+            off["self_contact_near_refreshes"]) == (0, 0, 0)
 
 
 def test_the_energy_guard_keeps_a_self_colliding_drape_passive_and_running():
@@ -147,6 +164,7 @@ def test_the_energy_guard_keeps_a_self_colliding_drape_passive_and_running():
           f"the guard, largest energy rise between stops {worst:.4f} of the scale")
     assert worst <= 0.1
     assert metrics["self_intersections"] == 0 and metrics["max_penetration_m"] == 0.0
+    assert 1 <= metrics["self_contact_rebuilds"] <= metrics["self_contact_near_refreshes"]
 
 
 def test_a_run_continued_in_a_forked_process_does_not_hang():

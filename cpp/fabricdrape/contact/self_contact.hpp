@@ -148,9 +148,17 @@ struct SelfContactCandidateCache {
   /// not cover but that one does gets it back by a swap instead of a broad phase: a trial
   /// state far off (an extrapolation through a barrier, a Newton iterate that overshot) is
   /// usually followed by states near the one before it. Example 1 with self-collision
-  /// (2026-12-25): 362 rebuilds and 147 swaps instead of 456 rebuilds, the same trajectory.
+  /// (2026-12-25): 361 rebuilds and 147 swaps instead of 456 rebuilds, the same trajectory.
   std::vector<SelfContactCandidateCache> previous;
   long swaps = 0;  ///< times `previous` was swapped back in instead of a rebuild
+};
+
+/// The upkeep of self-contact Verlet caches so far (SelfContactCandidateCache's counters),
+/// for performance reports.
+struct SelfContactUpkeep {
+  long rebuilds = 0;        ///< broad phases run
+  long swaps = 0;           ///< spare lists swapped back in instead of a broad phase
+  long near_refreshes = 0;  ///< near lists refreshed (one at each rebuild, and between them)
 };
 
 /// True when the cache's candidates are valid at x (3 #V, m): x is finite, of the size the

@@ -244,6 +244,12 @@ ForceStatus ClothProblem::assemble_jacobians(double t, const Eigen::Ref<const Ei
   return ForceStatus::ok;
 }
 
+SelfContactUpkeep ClothProblem::self_contact_upkeep() const {
+  const SelfContactUpkeep a = scene_.cloth().self_contact_upkeep(work_);
+  const SelfContactUpkeep b = scene_.cloth().self_contact_upkeep(accepted_);
+  return {a.rebuilds + b.rebuilds, a.swaps + b.swaps, a.near_refreshes + b.near_refreshes};
+}
+
 void ClothProblem::on_step_accepted(double t, const Eigen::Ref<const Eigen::VectorXd>& x,
                                     const Eigen::Ref<const Eigen::VectorXd>& v) {
   // Stored, not realized: realizing every accepted state would cost a force evaluation.

@@ -91,6 +91,9 @@ class ClothProblem : public SecondOrderProblem {
   long ccd_refusals() const { return ccd_refusals_; }
   /// Converged iterates refused by the energy guard alone (see the constructor).
   long energy_refusals() const { return energy_refusals_; }
+  /// The self-contact Verlet upkeep of this problem's States (the trial states' and the
+  /// accepted state's caches) so far.
+  SelfContactUpkeep self_contact_upkeep() const;
 
  private:
   // Sets time, prescribed motion and Z, realizes to Velocity; false if not admissible

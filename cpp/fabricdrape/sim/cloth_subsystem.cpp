@@ -67,6 +67,12 @@ class ClothGuts : public SimTK::ForceSubsystem::Guts {
     self->update_candidates(xs, c, lanes_.get());
     return &c;
   }
+  SelfContactUpkeep upkeep(const SimTK::State& s) const {
+    if (!model_->self_contact()) return {};
+    const SelfContactCandidateCache& c =
+        SimTK::Value<SelfContactCandidateCache>::downcast(updCacheEntry(s, self_cache_)).get();
+    return {c.rebuilds, c.swaps, c.near.refreshes};
+  }
   // Self-contact candidates valid at the positions of `s` (the near ones,
   // near_candidates.hpp), or null without self-collision.
   const SelfContactCandidates* self_candidates(const SimTK::State& s) const {
@@ -248,6 +254,10 @@ bool ClothSubsystem::admissible(const SimTK::State& s, bool check_self) const {
 
 const SelfContactCandidateCache* ClothSubsystem::self_candidate_cache(const SimTK::State& s) const {
   return cloth_guts(*this).self_cache(s);
+}
+
+SelfContactUpkeep ClothSubsystem::self_contact_upkeep(const SimTK::State& s) const {
+  return cloth_guts(*this).upkeep(s);
 }
 
 const Eigen::VectorXd& ClothSubsystem::forces(const SimTK::State& s) const {

@@ -68,6 +68,9 @@ class ClothSubsystem : public SimTK::ForceSubsystem {
   /// The self-contact Verlet candidates kept with `state`, made valid at its positions
   /// (rebuilt if needed); null without self-collision or with non-finite positions.
   const SelfContactCandidateCache* self_candidate_cache(const SimTK::State& state) const;
+  /// The counters of the Verlet cache kept with `state`, read as they are (not updated);
+  /// zeros without self-collision.
+  SelfContactUpkeep self_contact_upkeep(const SimTK::State& state) const;
   /// Total force on the nodes (3 #V, N); `state` realized to Dynamics.
   const Eigen::VectorXd& forces(const SimTK::State& state) const;
   /// K = dF/dx, C = dF/dv as triplets (ClothModel::jacobians, exact or the Newton

@@ -112,6 +112,9 @@ class Drape {
   long ccd_refusals() const { return problem_->ccd_refusals(); }
   /// Converged steps refused by the energy guard (DrapeOptions::energy_growth_limit).
   long energy_refusals() const { return problem_->energy_refusals(); }
+  /// Self-contact Verlet list upkeep so far (rebuilds, swaps, near refreshes; zeros
+  /// without self-collision).
+  SelfContactUpkeep self_contact_upkeep() const { return problem_->self_contact_upkeep(); }
 
   /// Kinetic energy 1/2 sum m_i |v_i|^2, J.
   double kinetic_energy_J() const;
