@@ -82,8 +82,9 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
                        {{"margin_m", num(cache.margin_m), "must be finite and > 0 (m)"}});
   const double reach = params_.thickness_m + params_.dhat_m;
   if (cache.reach_m == reach && updated_at(cache, x)) return;  // both lists hold there
+  // Each list is tested with the margin it was built with (its own margin_m).
   const auto covered_by = [&](const SelfContactCandidateCache& list) {
-    return list.reach_m == reach && list.margin_m == cache.margin_m && covers(list, x);
+    return list.reach_m == reach && covers(list, x);
   };
   const bool current = covered_by(cache);
   if (current || (!cache.previous.empty() && covered_by(cache.previous.front()))) {
@@ -96,8 +97,8 @@ void SelfContactBarrier::update_candidates(const Eigen::Ref<const Eigen::VectorX
     cache.x_last_m = x;
     return;
   }
-  // A rebuild: the current list, if any, becomes the previous one (and the rebuild reuses
-  // the storage of the one before).
+  // A rebuild: the current list, if any, becomes the previous one, keeping the margin it
+  // was built with (and the rebuild reuses the storage of the one before).
   if (cache.reach_m > 0) {
     if (cache.previous.empty()) cache.previous.emplace_back();
     swap_lists(cache, cache.previous.front());
