@@ -40,7 +40,12 @@ void define_drape(py::module_& m) {
       .def_readwrite("max_num_steps", &CvodeOptions::max_num_steps)
       .def_readwrite("max_order", &CvodeOptions::max_order)
       .def_readwrite("stability_limit_detection", &CvodeOptions::stability_limit_detection)
-      .def_readwrite("recover_inadmissible_iterates", &CvodeOptions::recover_inadmissible_iterates)
+      .def_readwrite("restart_inadmissible_predictors",
+                     &CvodeOptions::restart_inadmissible_predictors)
+      .def_readwrite("predictor_restart_fraction", &CvodeOptions::predictor_restart_fraction)
+      .def_readwrite("restart_refused_iterates", &CvodeOptions::restart_refused_iterates)
+      .def_readwrite("backtrack_inadmissible_updates",
+                     &CvodeOptions::backtrack_inadmissible_updates)
       .def_readwrite("compiled_vector_ops", &CvodeOptions::compiled_vector_ops,
                      "CVODE's vector operations compiled here, not Debian's unoptimised "
                      "SUNDIALS ones (bit for bit the same results)")

@@ -46,6 +46,7 @@ class EngineOptions:
     max_order: int = 1                 #: CVODE's largest BDF order, 1..5 (1: measured fastest for drapes, docs/engine.md "Friction's Newton matrix")
     # The C++ core's default (sim/cloth_model.hpp: 3 cm/s), read from it so that there is one source.
     friction_secant_speed_m_s: float = _core.ClothModelOptions().friction_secant_speed_m_s  #: Newton matrix: friction's secant for contacts slower than this, m/s (0: exact dF/dv; docs/engine.md)
+    restart_newton: bool = True        #: CVODE: an inadmissible BDF predictor or a refused converged state restarts Newton halfway along the path's safe part instead of failing the attempt (docs/engine.md, Integration)
     compiled_vector_ops: bool = True   #: CVODE's vector operations compiled by fabricdrape (False: Debian's unoptimised SUNDIALS ones; bit for bit the same run)
     check_body_start: bool = True     #: refuse a start with a mesh body through the cloth's triangles (off for a continued drape)
     threads: int = 0                   #: threads of the cloth's evaluations, 1 or 2; 0 = 2 if the machine has two (same trajectory either way)
@@ -136,6 +137,7 @@ def _drape_options(opt: EngineOptions) -> "_core.DrapeOptions":
             raise InvalidInputError(f"{field_name} = {order!r}: must be an integer in 1..5 (BDF)")
     c.max_order = int(opt.max_order)
     c.compiled_vector_ops = bool(opt.compiled_vector_ops)
+    c.restart_inadmissible_predictors = c.restart_refused_iterates = bool(opt.restart_newton)
     norms = {"rms": _core.ErrorNorm.rms, "per_node": _core.ErrorNorm.per_node,
              "blended": _core.ErrorNorm.blended}
     for field_name in ("error_norm", "settle_error_norm"):

@@ -23,7 +23,9 @@ def test_to_rest_settles_and_the_sphere_carries_the_weight():
     assert m["sim_time_s"] > 0.5 and m["steps"] > 0
     # The step cuts by cause (both phases): each refused predictor is a refused evaluation,
     # and each cut is one of the Newton solver's failures (which also count its retries).
-    assert 0 < m["inadmissible_predictors"] <= m["inadmissible_trial_states"]
+    # Each Newton restart follows a refused predictor or a refused converged state.
+    assert 0 < m["inadmissible_predictors"] + m["newton_restarts"]
+    assert m["inadmissible_predictors"] + m["newton_restarts"] <= m["inadmissible_trial_states"]
     assert (m["inadmissible_predictors"] + m["newton_divergences"]
             <= m["nonlinear_convergence_failures"])
     # Global balance, not the per-node criterion: the contact forces' vertical sum equals
@@ -165,6 +167,28 @@ def test_the_energy_guard_keeps_a_self_colliding_drape_passive_and_running():
     assert worst <= 0.1
     assert metrics["self_intersections"] == 0 and metrics["max_penetration_m"] == 0.0
     assert 1 <= metrics["self_contact_rebuilds"] <= metrics["self_contact_near_refreshes"]
+
+
+def test_newton_restarts_replace_failed_attempts_and_can_be_switched_off():
+    """EngineOptions.restart_newton (on by default): where the BDF predictor cannot be
+    evaluated (a fold extrapolated through the cloth) or a converged state is refused, CVODE's
+    Newton iteration restarts halfway along the path's safe part instead of failing the
+    attempt (docs/engine.md, Integration). Example 1 with self-collision at 25 x 25 nodes,
+    0.4 s: with it, restarts happen and no predictor failure is passed on to CVODE; without
+    it, none happen and predictors fail. Both keep the cloth free of intersections."""
+    mesh = _core.make_rectangle(1.0, 1.0, 25, 25)
+    x0 = _core.horizontal_sheet(mesh.pattern_uv_m, 0.125 + 0.02)
+    scene = DrapeScene("sphere", fabrics.get("cotton-rayon"), mesh, x0, [obstacles.sphere(0.125)])
+    assert EngineOptions().restart_newton
+    on, off = (run(scene, time_s=0.4, progress=False, render=False,
+                   options=EngineOptions(restart_newton=flag)).metrics for flag in (True, False))
+    print(f"\n[restarts] on: {on['steps']} steps, {on['newton_restarts']} restarts, "
+          f"{on['inadmissible_predictors']} failed predictors; off: {off['steps']} steps, "
+          f"{off['inadmissible_predictors']} failed predictors")
+    assert on["newton_restarts"] > 0 and on["inadmissible_predictors"] == 0
+    assert off["newton_restarts"] == 0 and off["inadmissible_predictors"] > 0
+    for m in (on, off):
+        assert m["self_intersections"] == 0 and m["max_penetration_m"] == 0.0
 
 
 def test_a_run_continued_in_a_forked_process_does_not_hang():

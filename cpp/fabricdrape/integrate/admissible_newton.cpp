@@ -12,9 +12,9 @@ namespace {
 struct Content {
   SUNNonlinearSolver inner = nullptr;
   AdmissibleFn admissible;
-  LastAcceptedFn last_accepted;
+  NewtonRecovery recovery;
   FailureFn on_failure;
-  N_Vector y_trial = nullptr;  // y_pred + ycor, the iterate being checked
+  N_Vector y_trial = nullptr;  // y_pred + ycor, the iterate being checked; the restart's y_a
   N_Vector ycor_ok = nullptr;  // the last correction at which the system could be evaluated
   long refusals = 0;
   long restarts = 0;
@@ -24,7 +24,11 @@ struct Content {
   SUNNonlinSolSysFn sys = nullptr;
   SUNNonlinSolLSetupFn lsetup = nullptr;
   SUNNonlinSolLSolveFn lsolve = nullptr;
+  SUNNonlinSolConvTestFn ctest = nullptr;
+  void* ctest_data = nullptr;
   void* cvode_mem = nullptr;
+  bool restarted = false;      // the iteration in progress started away from the predictor
+  N_Vector y_a = nullptr;      // the last accepted state, for a refused iterate's restart
   N_Vector y0 = nullptr;       // the predictor of the solve in progress
   bool have_ok = false;        // ycor_ok holds an evaluable correction of this attempt
   // The cause of the last evaluation failure of this attempt, if any.
@@ -43,26 +47,42 @@ int setup(SUNNonlinearSolver s, N_Vector y, void* mem) { return SUNNonlinSolSetu
 
 // The residual at ycor, with two recoveries when the state y0 + ycor cannot be evaluated
 // (the problem's f reports a recoverable failure: a node in an obstacle, a cloth pair at a
-// gap <= 0):
-// - at the start of an attempt (ycor = 0: the BDF predictor itself left the admissible set,
-//   an extrapolation through a barrier) the iteration starts from the last accepted state
-//   instead, ycor = y_accepted - y0, which is admissible;
-// - later (a Newton update overshot into the barrier) the update is halved, up to
-//   kMaxBacktracks times, as barrier methods' line searches do (Li et al. 2020, IPC, sec. 3).
-// Both are off when the solver was made without a last_accepted callback.
+// gap <= 0), chosen by NewtonRecovery:
+// - restart_predictors: at the start of an attempt (ycor = 0: the BDF predictor y_p itself
+//   left the admissible set, an extrapolation through a barrier) the iteration starts at
+//   y_s = y_a + r f (y_p - y_a) instead, y_a the last accepted state, f the safe fraction of
+//   the straight path y_a -> y_p and r = restart_fraction; if y_s cannot be evaluated
+//   either (a barrier the path test does not trace), at y_a. The barrier's linearisation
+//   at y_s sees the pair that stopped the predictor before the first update; from y_a the
+//   first update is the predictor's extrapolation again (measured: Example 1 with
+//   self-collision, four sphere radii, 2,641 steps with r = 0.5 against 3,234 with r = 0
+//   and 4,095 without restarts, docs/engine.md).
+// - backtrack_updates: later (a Newton update overshot into the barrier) the update is
+//   halved, up to kMaxBacktracks times, as barrier methods' line searches do (Li et al.
+//   2020, IPC, sec. 3).
 // Either changes only where the iteration starts or how far it steps, not the equations it
 // solves, and the converged iterate is still checked by solve() below. The failure is
 // passed on when neither recovers (CVODE then renews the Jacobian or shrinks the step).
 int sys_wrap(N_Vector ycor, N_Vector res, void* mem) {
   Content& c = *static_cast<Content*>(mem);
+  const NewtonRecovery& r = c.recovery;
   int flag = c.sys(ycor, res, c.cvode_mem);
   const bool at_predictor = flag > 0 && N_VMaxNorm(ycor) == 0.0;
-  if (at_predictor && c.last_accepted) {
-    c.last_accepted(c.y_trial);
-    N_VLinearSum(1.0, c.y_trial, -1.0, c.y0, ycor);
+  if (at_predictor && r.last_accepted && r.restart_predictors) {
+    r.last_accepted(c.y_trial);  // y_a
+    double f = r.restart_fraction * (r.safe_fraction ? r.safe_fraction(c.y_trial, c.y0) : 1.0);
+    if (!(f >= 0.0 && f < 1.0)) f = 0.0;
+    N_VLinearSum(1.0 - f, c.y_trial, f - 1.0, c.y0, ycor);  // y_s - y_p = (1 - f)(y_a - y_p)
     ++c.restarts;
+    c.restarted = true;
     flag = c.sys(ycor, res, c.cvode_mem);
-  } else if (flag > 0 && c.have_ok && c.last_accepted) {
+    if (flag > 0 && f > 0.0) {
+      N_VLinearSum(1.0, c.y_trial, -1.0, c.y0, ycor);  // y_a - y_p
+      flag = c.sys(ycor, res, c.cvode_mem);
+    }
+  } else if (flag == 0 && N_VMaxNorm(ycor) == 0.0) {
+    c.restarted = false;  // (re)started at the predictor, e.g. CVODE's retry with a new Jacobian
+  } else if (flag > 0 && c.have_ok && r.last_accepted && r.backtrack_updates) {
     for (int k = 0; k < kMaxBacktracks && flag > 0; ++k) {
       N_VLinearSum(0.5, ycor, 0.5, c.ycor_ok, ycor);
       ++c.backtracks;
@@ -78,6 +98,21 @@ int sys_wrap(N_Vector ycor, N_Vector res, void* mem) {
   }
   return flag;
 }
+// CVODE's convergence test, which takes the norm of the first update as the norm of the
+// whole correction y - y_p when it passes at the first iteration (cvode_nls.c,
+// cvNlsConvTest: acnrm = del for m = 0), and CVODE's local error estimate is that norm. After
+// a restart the correction is not the first update (it includes y_s - y_p), so a pass at the
+// first iteration would hide the predictor's error from the error test: the iteration goes
+// on to a second update, whose test takes the norm of the whole correction.
+int ctest_wrap(SUNNonlinearSolver nls, N_Vector ycor, N_Vector del, realtype tol, N_Vector ewt,
+               void* mem) {
+  Content& c = *static_cast<Content*>(mem);
+  const int flag = c.ctest(nls, ycor, del, tol, ewt, c.ctest_data);
+  int m = 0;
+  if (flag == SUN_NLS_SUCCESS && c.restarted && SUNNonlinSolGetCurIter(nls, &m) == 0 && m == 0)
+    return SUN_NLS_CONTINUE;
+  return flag;
+}
 int lsetup_wrap(booleantype jbad, booleantype* jcur, void* mem) {
   Content& c = *static_cast<Content*>(mem);
   return c.lsetup(jbad, jcur, c.cvode_mem);
@@ -87,29 +122,52 @@ int lsolve_wrap(N_Vector b, void* mem) {
   return c.lsolve(b, c.cvode_mem);
 }
 
+// Runs the inner Newton solver and checks its converged iterate y_c with the admissible
+// callback. With NewtonRecovery::restart_refused, a refused y_c (its path from the last
+// accepted state y_a crosses a barrier, or the energy guard refuses it) gets one more
+// iteration, with the same Newton matrix, from y_a + r f (y_c - y_a) (f the safe fraction of
+// y_a -> y_c, r = restart_fraction): an iterate that went through a barrier solved the
+// step's equations on its far side, and a start on the near side can reach the solution
+// there. Its result is checked the same way.
 int solve(SUNNonlinearSolver s, N_Vector y0, N_Vector ycor, N_Vector w, realtype tol,
           booleantype call_lsetup, void* mem) {
   Content& c = *content(s);
+  const NewtonRecovery& r = c.recovery;
   c.cvode_mem = mem;
   c.y0 = y0;
   c.have_ok = false;
+  c.restarted = false;
   c.eval_failure.reset();
-  const int flag = SUNNonlinSolSolve(inner(s), y0, ycor, w, tol, call_lsetup, &c);
-  if (flag > 0 && c.on_failure)
-    c.on_failure(c.eval_failure.value_or(NewtonFailure::diverged));
-  if (flag != SUN_NLS_SUCCESS) return flag;
-  N_VLinearSum(1.0, y0, 1.0, ycor, c.y_trial);  // the state CVODE would accept
-  bool ok = false;
-  try {
-    ok = c.admissible(c.y_trial);
-  } catch (...) {
+  for (int attempt = 0;; ++attempt) {
+    const int flag =
+        SUNNonlinSolSolve(inner(s), y0, ycor, w, tol, attempt == 0 ? call_lsetup : SUNFALSE, &c);
+    if (flag > 0 && c.on_failure)
+      c.on_failure(c.eval_failure.value_or(NewtonFailure::diverged));
+    if (flag != SUN_NLS_SUCCESS) return flag;
+    N_VLinearSum(1.0, y0, 1.0, ycor, c.y_trial);  // the state CVODE would accept
+    bool ok = false;
+    try {
+      ok = c.admissible(c.y_trial);
+    } catch (...) {
+      if (c.on_failure) c.on_failure(NewtonFailure::refused);
+      return SUN_NLS_CONV_RECVR;  // treated like an inadmissible state; never across C
+    }
+    if (ok) return SUN_NLS_SUCCESS;
+    ++c.refusals;
+    if (attempt == 0 && r.restart_refused && r.last_accepted) {
+      r.last_accepted(c.y_a);
+      double f = r.restart_fraction * (r.safe_fraction ? r.safe_fraction(c.y_a, c.y_trial) : 1.0);
+      if (!(f >= 0.0 && f < 1.0)) f = 0.0;
+      N_VLinearSum(1.0 - f, c.y_a, f, c.y_trial, ycor);  // y_s = y_a + f (y_c - y_a)
+      N_VLinearSum(1.0, ycor, -1.0, y0, ycor);         // ycor = y_s - y_p
+      ++c.restarts;
+      c.restarted = true;
+      c.have_ok = false;
+      continue;
+    }
     if (c.on_failure) c.on_failure(NewtonFailure::refused);
-    return SUN_NLS_CONV_RECVR;  // treated like an inadmissible state; never across C
+    return SUN_NLS_CONV_RECVR;
   }
-  if (ok) return SUN_NLS_SUCCESS;
-  ++c.refusals;
-  if (c.on_failure) c.on_failure(NewtonFailure::refused);
-  return SUN_NLS_CONV_RECVR;
 }
 
 int free_solver(SUNNonlinearSolver s) {
@@ -118,6 +176,7 @@ int free_solver(SUNNonlinearSolver s) {
     SUNNonlinSolFree(c->inner);
     if (c->y_trial) N_VDestroy(c->y_trial);
     if (c->ycor_ok) N_VDestroy(c->ycor_ok);
+    if (c->y_a) N_VDestroy(c->y_a);
     delete c;
   }
   s->content = nullptr;
@@ -138,7 +197,9 @@ int set_lsolve_fn(SUNNonlinearSolver s, SUNNonlinSolLSolveFn f) {
   return SUNNonlinSolSetLSolveFn(inner(s), f ? lsolve_wrap : nullptr);
 }
 int set_ctest_fn(SUNNonlinearSolver s, SUNNonlinSolConvTestFn f, void* data) {
-  return SUNNonlinSolSetConvTestFn(inner(s), f, data);
+  content(s)->ctest = f;
+  content(s)->ctest_data = data;
+  return SUNNonlinSolSetConvTestFn(inner(s), f ? ctest_wrap : nullptr, content(s));
 }
 int set_max_iters(SUNNonlinearSolver s, int m) { return SUNNonlinSolSetMaxIters(inner(s), m); }
 int get_num_iters(SUNNonlinearSolver s, long* n) { return SUNNonlinSolGetNumIters(inner(s), n); }
@@ -150,7 +211,7 @@ int get_num_conv_fails(SUNNonlinearSolver s, long* n) {
 }  // namespace
 
 SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible,
-                                          LastAcceptedFn last_accepted, FailureFn on_failure) {
+                                          NewtonRecovery recovery, FailureFn on_failure) {
   SUNNonlinearSolver in = SUNNonlinSol_Newton(y, ctx);
   if (in == nullptr) return nullptr;
   SUNNonlinearSolver s = SUNNonlinSolNewEmpty(ctx);
@@ -166,7 +227,8 @@ SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, Admissible
   auto* c = new Content;
   c->inner = in;
   c->admissible = std::move(admissible);
-  c->last_accepted = std::move(last_accepted);
+  c->recovery = std::move(recovery);
+  c->y_a = N_VClone(y);
   c->on_failure = std::move(on_failure);
   c->y_trial = trial;
   c->ycor_ok = ok;

@@ -11,8 +11,8 @@
 // step with a smaller step size (CVODE 6.4 User Guide, sec. 2.1, "convergence failure").
 //
 // The same layer also recovers from iterates at which the system cannot be evaluated (a BDF
-// predictor or a Newton update through a barrier) instead of failing the step at once: see
-// sys_wrap in admissible_newton.cpp.
+// predictor or a Newton update through a barrier) and from refused converged iterates
+// instead of failing the step at once: see sys_wrap and solve in admissible_newton.cpp.
 //
 // Everything here is SUNDIALS-typed and lives only in libfabricdrape_cvode (see
 // cvode_integrator.hpp for why).
@@ -28,9 +28,32 @@ namespace fabricdrape::detail {
 /// Callback: true if the state y (CVODE's vector, 2n) is admissible.
 using AdmissibleFn = std::function<bool(N_Vector y)>;
 
-/// Callback: writes the last accepted state (2n) into y. Empty: no recovery (neither the
-/// restart from it nor the halving of updates, see sys_wrap in admissible_newton.cpp).
+/// Callback: writes the last accepted state (2n) into y.
 using LastAcceptedFn = std::function<void(N_Vector y)>;
+
+/// Callback: the largest fraction f in [0, 1] of the straight path from `from` to `to`
+/// (CVODE vectors, 2n; the positions are the first n) along which the problem stays
+/// admissible (SecondOrderProblem::safe_fraction).
+using SafeFractionFn = std::function<double(N_Vector from, N_Vector to)>;
+
+/// How the solver recovers from iterates at which the system cannot be evaluated (see
+/// sys_wrap in admissible_newton.cpp). Without last_accepted: no recovery, every such
+/// iterate fails the solve.
+struct NewtonRecovery {
+  LastAcceptedFn last_accepted;
+  /// Restart at an inadmissible BDF predictor y_p: the iteration starts from
+  /// y_a + restart_fraction f (y_p - y_a), y_a the last accepted state and f the safe fraction
+  /// of the path y_a -> y_p (1 without safe_fraction), or from y_a itself if that start
+  /// cannot be evaluated either. restart_fraction in [0, 1).
+  bool restart_predictors = true;
+  double restart_fraction = 0.5;
+  SafeFractionFn safe_fraction;
+  /// Restart once from y_a + restart_fraction f (y_c - y_a) when the converged iterate y_c
+  /// is refused by the admissible callback (f the safe fraction of y_a -> y_c).
+  bool restart_refused = true;
+  /// Halve an inadmissible Newton update up to 3 times.
+  bool backtrack_updates = false;
+};
 
 /// Why a solve failed (the last cause seen in it).
 enum class NewtonFailure {
@@ -49,12 +72,13 @@ using FailureFn = std::function<void(NewtonFailure)>;
 /// is freed with SUNNonlinSolFree (which also frees the inner Newton solver). Returns
 /// nullptr if SUNDIALS cannot allocate it.
 SUNNonlinearSolver make_admissible_newton(N_Vector y, SUNContext ctx, AdmissibleFn admissible,
-                                          LastAcceptedFn last_accepted = {},
+                                          NewtonRecovery recovery = {},
                                           FailureFn on_failure = {});
 
 /// How often a solver made above recovered from an iterate it could not evaluate.
 struct AdmissibleNewtonRecoveries {
-  long restarts = 0;    ///< inadmissible predictors replaced by the last accepted state
+  long restarts = 0;    ///< iterations restarted towards the last accepted state (from an
+                        ///< inadmissible predictor or a refused converged iterate)
   long backtracks = 0;  ///< halvings of a Newton update
 };
 AdmissibleNewtonRecoveries admissible_newton_recoveries(SUNNonlinearSolver nls);

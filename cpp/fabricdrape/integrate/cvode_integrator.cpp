@@ -202,7 +202,7 @@ struct CvodeIntegrator::Impl {
         // The predictor y is inadmissible (an extrapolation through a barrier): the Newton
         // iteration then starts from the last accepted state (admissible_newton.cpp), and
         // the Newton matrix, an approximation anyway, is taken there.
-        if (status == ForceStatus::inadmissible && s->options.recover_inadmissible_iterates) {
+        if (status == ForceStatus::inadmissible && s->options.restart_inadmissible_predictors) {
           status = s->problem.force_jacobians(t, s->x, s->v, s->K, s->C);
           ++s->own.jacobian_evals;
           ++s->own.jacobians_at_accepted_state;
@@ -438,6 +438,9 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   if (!(options.convergence_failure_step_factor > 0 && options.convergence_failure_step_factor < 1))
     violations.add("options.convergence_failure_step_factor",
                    format_number(options.convergence_failure_step_factor), "must be in (0, 1)");
+  if (!(options.predictor_restart_fraction >= 0 && options.predictor_restart_fraction < 1))
+    violations.add("options.predictor_restart_fraction",
+                   format_number(options.predictor_restart_fraction), "must be in [0, 1)");
   if (!(options.divergence_step_factor > 0 && options.divergence_step_factor < 1))
     violations.add("options.divergence_step_factor",
                    format_number(options.divergence_step_factor), "must be in (0, 1)");
@@ -488,16 +491,26 @@ CvodeIntegrator::CvodeIntegrator(SecondOrderProblem& problem, double t0_s,
   s.ls->ops->free = &Impl::ls_free;
   s.check(CVodeSetLinearSolver(s.cvode, s.ls, s.placeholder), "CVodeSetLinearSolver");
   s.check(CVodeSetLinSysFn(s.cvode, &Impl::linsys), "CVodeSetLinSysFn");
-  detail::LastAcceptedFn last_accepted;
-  if (options.recover_inadmissible_iterates)
-    last_accepted = [&s](N_Vector yv) {
+  detail::NewtonRecovery recovery;
+  recovery.restart_predictors = options.restart_inadmissible_predictors;
+  recovery.restart_fraction = options.predictor_restart_fraction;
+  recovery.restart_refused = options.restart_refused_iterates;
+  recovery.backtrack_updates = options.backtrack_inadmissible_updates;
+  if (recovery.restart_predictors || recovery.restart_refused || recovery.backtrack_updates) {
+    recovery.last_accepted = [&s](N_Vector yv) {
       double* yp = N_VGetArrayPointer(yv);
       Eigen::Map<Eigen::VectorXd>(yp, s.n) = s.x;
       Eigen::Map<Eigen::VectorXd>(yp + s.n, s.n) = s.v;
     };
+    recovery.safe_fraction = [&s](N_Vector from, N_Vector to) {
+      const Eigen::Map<const Eigen::VectorXd> x0(N_VGetArrayPointer(from), s.n),
+          x1(N_VGetArrayPointer(to), s.n);
+      return s.problem.safe_fraction(x0, x1);
+    };
+  }
   s.nls = detail::make_admissible_newton(
-      s.y, s.ctx, [&s](N_Vector yv) { return s.admissible_iterate(yv); },
-      std::move(last_accepted), [&s](detail::NewtonFailure why) { s.newton_failed(why); });
+      s.y, s.ctx, [&s](N_Vector yv) { return s.admissible_iterate(yv); }, std::move(recovery),
+      [&s](detail::NewtonFailure why) { s.newton_failed(why); });
   if (!s.nls) throw SimulationError("SUNDIALS allocation failed (nonlinear solver)");
   s.check(CVodeSetNonlinearSolver(s.cvode, s.nls), "CVodeSetNonlinearSolver");
 

@@ -69,17 +69,34 @@ struct CvodeOptions {
   /// CVODE's BDF stability limit detection (CVodeSetStabLimDet): lowers the order when
   /// an oscillatory mode sits near the edge of BDF3-5's stability region.
   bool stability_limit_detection = false;
-  /// When the problem cannot be evaluated at a Newton iterate (ForceStatus::inadmissible),
-  /// recover inside the step instead of failing it: an inadmissible BDF predictor is
-  /// replaced by the last accepted state as the Newton start (and the Jacobian evaluated
-  /// there), and an inadmissible Newton update is halved up to 3 times
-  /// (admissible_newton.hpp). Off: every such iterate fails the Newton iteration (CVODE then
-  /// renews the Jacobian or cuts the step by convergence_failure_step_factor). Off by
-  /// default: on Example 1 with self-collision (50 x 50, 2 s) it saved 6-10 % of the steps
-  /// with the rms norm, but with the blended norm both runs tried stalled at 0.40-0.41 s
-  /// (CCD refusals and a converged state that added 0.0026 J in a 3e-12 s step, refused by
-  /// the energy guard) where both passed without it (docs/engine.md).
-  bool recover_inadmissible_iterates = false;
+  /// When the problem cannot be evaluated at the BDF predictor y_p (ForceStatus::
+  /// inadmissible: an extrapolation through a barrier), restart the Newton iteration within
+  /// the step instead of failing it: from y_a + predictor_restart_fraction f (y_p - y_a),
+  /// y_a the last accepted state and f the problem's safe fraction of the straight path
+  /// y_a -> y_p (SecondOrderProblem::safe_fraction), or from y_a if that start cannot be
+  /// evaluated either; the Jacobian is then evaluated at the start (admissible_newton.hpp).
+  /// Off: such a predictor fails the attempt, and CVODE cuts the step by
+  /// convergence_failure_step_factor. Measured on Example 1 with self-collision (50 x 50,
+  /// 2 s, four sphere radii): 2,641 steps in all against 4,095 off, and 3,234 with the
+  /// restart from y_a itself (fraction 0); Newton failures 690 against 1,459
+  /// (docs/engine.md, Integration).
+  bool restart_inadmissible_predictors = true;
+  /// In [0, 1): where on the safe part of the path a restart starts (0: y_a), here and for
+  /// restart_refused_iterates.
+  double predictor_restart_fraction = 0.5;
+  /// When the converged Newton iterate y_c is refused (admissible(): its straight path from
+  /// y_a crosses a barrier, or the energy guard), iterate once more, with the same Newton
+  /// matrix, from y_a + predictor_restart_fraction f (y_c - y_a), f the safe fraction of
+  /// y_a -> y_c, before failing the attempt; that result is checked the same way. Measured on
+  /// Example 1 with self-collision (two sphere radii, with the predictor restart): 1,068
+  /// steps against 1,254 off, 1,162 factorisations against 1,358 (docs/engine.md).
+  bool restart_refused_iterates = true;
+  /// When a later Newton update cannot be evaluated, halve it up to 3 times before failing
+  /// the attempt. Off by default: with the restart from y_a, Example 1 with self-collision
+  /// took 12 % fewer steps but 26 % more right-hand sides and 10 % more time (four radii,
+  /// docs/engine.md); with the blended norm it stalled (refused CCD steps, and a converged
+  /// state that added 0.0026 J in a 3e-12 s step).
+  bool backtrack_inadmissible_updates = false;
   int max_nonlinear_iterations = 3;  ///< Newton iterations per step before it fails (CVODE: 3)
   double nonlinear_convergence_coefficient = 0.1;  ///< CVODE's Newton tolerance factor (0.1)
   /// Factor on the step size after a Newton failure, in (0, 1) (CVODE's eta_cf,

@@ -32,10 +32,11 @@ struct IntegratorStats {
   /// refused converged states (inadmissible_iterates) these are all of the step's cuts.
   long inadmissible_predictors = 0;
   long newton_divergences = 0;
-  /// CVODE only (CvodeOptions::recover_inadmissible_iterates): Newton iterations started
-  /// from the last accepted state because the BDF predictor was inadmissible, halvings of
-  /// Newton updates that were, and Jacobians evaluated at the last accepted state because
-  /// the predictor was.
+  /// CVODE only (CvodeOptions::restart_inadmissible_predictors, restart_refused_iterates,
+  /// backtrack_inadmissible_updates): Newton iterations restarted towards the last accepted
+  /// state because the BDF predictor was inadmissible or the converged iterate was refused,
+  /// halvings of Newton updates that were inadmissible, and Jacobians evaluated at the last
+  /// accepted state because the Newton start was.
   long newton_restarts = 0;
   long newton_backtracks = 0;
   long jacobians_at_accepted_state = 0;

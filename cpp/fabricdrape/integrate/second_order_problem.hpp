@@ -72,6 +72,16 @@ class SecondOrderProblem {
     return x_m.allFinite() && v_m_s.allFinite();
   }
 
+  /// The largest fraction f in [0, 1] of the straight path x0 -> x1 (n positions each, m;
+  /// x0 admissible) along which the problem stays admissible (continuous collision
+  /// detection), 1 if the whole path does or the problem does not know (the default). CVODE
+  /// asks it where a BDF predictor x1 could not be evaluated, to restart its Newton
+  /// iteration on the safe part of the path (CvodeOptions::restart_inadmissible_predictors).
+  virtual double safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
+                               const Eigen::Ref<const Eigen::VectorXd>& x1_m) {
+    return 1.0;
+  }
+
   /// True if K and C are always symmetric (conservative forces, Rayleigh damping): the
   /// integrators then factorise with a symmetric LDL^T. If false (the default), they test the
   /// symmetry of every evaluated K and C and use LU when either is not symmetric.

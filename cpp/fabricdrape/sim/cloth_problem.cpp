@@ -89,6 +89,21 @@ bool ClothProblem::admissible(double t, const Eigen::Ref<const Eigen::VectorXd>&
   return false;
 }
 
+double ClothProblem::safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                                   const Eigen::Ref<const Eigen::VectorXd>& x1) {
+  if (!x0.allFinite() || !x1.allFinite()) return 0.0;
+  if (!scene_.model().self_contact()) return 1.0;
+  // The cloth's own pairs only, the barrier that stops most predictors (Example 1 with
+  // self-collision: 96 of 115 refused predictors); the obstacles are not traced, and a
+  // start they refuse falls back to x0 (admissible_newton.cpp).
+  try {
+    return scene_.model().self_safe_fraction(x0, x1, scene_.cloth().self_candidate_cache(work_),
+                                             nullptr, scene_.cloth().lanes());
+  } catch (const SimulationError&) {
+    return 0.0;  // x0 itself has a pair within the thickness: no part of the path is known safe
+  }
+}
+
 namespace {
 bool at_rest(const std::vector<PosedObstacle>& obstacles) {
   for (const PosedObstacle& o : obstacles)

@@ -81,6 +81,11 @@ class ClothProblem : public SecondOrderProblem {
   /// step instead of stopping; this is the error's message (or why the last refused state
   /// was refused otherwise), which the integrator's own failure message quotes.
   std::string last_refusal() const override { return last_refusal_; }
+  /// The self-contact CCD's safe fraction of x0 -> x1 (ClothModel::self_safe_fraction, with
+  /// the Verlet candidates of the trial state); 1 without self-collision, 0 for non-finite
+  /// input. Obstacles are not traced.
+  double safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0_m,
+                       const Eigen::Ref<const Eigen::VectorXd>& x1_m) override;
 
   /// The State at the last accepted step (or the initial one); realize it as needed.
   const SimTK::State& accepted_state() const { return accepted_; }

@@ -618,36 +618,110 @@ TEST(CvodeIntegrator, LibraryNeitherImportsNorExportsSundialsSymbols) {
   EXPECT_EQ(sundials_version().rfind("6.4", 0), 0u);
 }
 
-// recover_inadmissible_iterates: an inadmissible predictor or Newton update is recovered
-// inside the step (restart from the last accepted state, halved updates) rather than failing
-// it. It changes how the iteration gets to the solution, not the solution: the bouncing
-// ball's energy (elastic penalty contact, conservative) is kept within 1e-3 both ways, and
-// the recovery is exercised. It does not always save work: here both took 281 steps, with
-// 16 Newton failures on and 9 off (restarts that then failed to converge). On Example 1
-// with self-collision (50 x 50, 2 s) it took 2,125 steps and 87.8 s against 2,259 and
-// 97.9 s off, with 509 against 793 Newton failures (docs/engine.md).
-TEST(CvodeIntegrator, InadmissibleIteratesAreRecoveredWithinTheStep) {
-  auto run = [](bool recover) {
+// restart_inadmissible_predictors (on by default): an inadmissible BDF predictor x_p is
+// not a failed attempt; the Newton iteration starts on the safe part of the path from the
+// last accepted state x_a instead, at x_a + 0.5 f (x_p - x_a) with f the problem's safe
+// fraction. The bouncing ball's safe fraction is exact (where the path crosses x = -limit),
+// so every restart must start there, and that start is admissible. It changes how the
+// iteration gets to the solution, not the solution: the ball's energy (elastic penalty
+// contact, conservative) is kept within 1e-3 with and without it.
+TEST(CvodeIntegrator, InadmissiblePredictorsRestartHalfwayAlongTheSafePath) {
+  auto run = [](bool restart, bool backtrack, long* starts_halfway) {
     BouncingBall p;
     CvodeOptions o;
     o.rtol = 1e-7;
     o.atol_position_m = 1e-9;
     o.atol_velocity_m_s = 1e-7;
-    o.recover_inadmissible_iterates = recover;
+    o.restart_inadmissible_predictors = restart;
+    o.restart_refused_iterates = restart;  // (the ball's admissible() never refuses)
+    o.backtrack_inadmissible_updates = backtrack;
     CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), o);
     const double e0 = p.energy(1.0, 0.0);
     cv.advance_to(2.0);
     EXPECT_EQ(p.accepted_inadmissible, 0);
-    EXPECT_NEAR(p.energy(cv.x()[0], cv.v()[0]), e0, 1e-3 * e0) << "recover " << recover;
+    EXPECT_NEAR(p.energy(cv.x()[0], cv.v()[0]), e0, 1e-3 * e0)
+        << "restart " << restart << " backtrack " << backtrack;
+    *starts_halfway = 0;
+    for (size_t i = 0; i + 1 < p.evaluations.size(); ++i) {
+      const BouncingBall::Evaluation& e = p.evaluations[i];
+      if (e.x >= -p.limit_m) continue;
+      const double f = (e.x_accepted + p.limit_m) / (e.x_accepted - e.x);
+      const double start = e.x_accepted + 0.5 * f * (e.x - e.x_accepted);
+      if (std::abs(p.evaluations[i + 1].x - start) <= 1e-12 * std::abs(start)) {
+        EXPECT_GE(p.evaluations[i + 1].x, -p.limit_m);
+        ++*starts_halfway;
+      }
+    }
     const IntegratorStats s = cv.stats();
-    std::printf("[ recover %d ] steps %ld, Newton failures %ld, restarts %ld, backtracks %ld\n",
-                recover, s.steps, s.nonlinear_convergence_failures, s.newton_restarts,
-                s.newton_backtracks);
+    std::printf("[ restart %d backtrack %d ] steps %ld, Newton failures %ld, restarts %ld "
+                "(%ld halfway), backtracks %ld\n",
+                restart, backtrack, s.steps, s.nonlinear_convergence_failures, s.newton_restarts,
+                *starts_halfway, s.newton_backtracks);
     return s;
   };
-  const IntegratorStats on = run(true), off = run(false);
-  EXPECT_GT(on.newton_restarts + on.newton_backtracks, 0);
+  long halfway_on = 0, halfway_off = 0, halfway_both = 0;
+  const IntegratorStats on = run(true, false, &halfway_on);
+  const IntegratorStats off = run(false, false, &halfway_off);
+  const IntegratorStats both = run(true, true, &halfway_both);
+  EXPECT_GT(on.newton_restarts, 0);
+  EXPECT_EQ(halfway_on, on.newton_restarts);  // every restart started at the halfway point
+  EXPECT_EQ(on.newton_backtracks, 0);
   EXPECT_EQ(off.newton_restarts + off.newton_backtracks, 0);
+  EXPECT_EQ(halfway_off, 0);
+  EXPECT_GT(both.newton_restarts, 0);
+}
+
+// restart_refused_iterates (on by default): a converged iterate y_c that admissible()
+// refuses gets one more Newton iteration from y_a + 0.5 f (y_c - y_a) before the attempt
+// fails. At the fence the dynamics are linear, so that iteration converges to the same
+// refused state and the run still stops at the fence, never past it; the test checks that
+// every restart starts where it should and that nothing past the fence is accepted.
+TEST(CvodeIntegrator, RefusedIteratesRestartHalfwayAlongTheSafePath) {
+  for (bool restart : {true, false}) {
+    FenceProblem p;
+    CvodeOptions o = tight();
+    o.max_num_steps = 300;
+    o.restart_refused_iterates = restart;
+    CvodeIntegrator cv(p, 0.0, VectorXd::Constant(1, 0.1), VectorXd::Zero(1), o);
+    EXPECT_THROW(cv.advance_to(1.0), SimulationError);  // cannot get past the fence
+    EXPECT_EQ(p.accepted_beyond_fence, 0);
+    EXPECT_NEAR(cv.t(), std::sqrt(2 * 0.1 / 9.81), 1e-3);
+    long halfway = 0;
+    for (const FenceProblem::Refusal& r : p.refusals) {
+      if (r.evaluations_before >= p.evaluations.size()) continue;
+      const double f = r.x_accepted / (r.x_accepted - r.x);
+      const double start = r.x_accepted + 0.5 * f * (r.x - r.x_accepted);
+      if (std::abs(p.evaluations[r.evaluations_before] - start) <= 1e-12 * std::abs(start))
+        ++halfway;
+    }
+    const IntegratorStats s = cv.stats();
+    std::printf("[ fence, restart %d ] steps %ld, refusals %ld, restarts %ld (%ld halfway)\n",
+                restart, s.steps, p.refused, s.newton_restarts, halfway);
+    if (restart) {
+      EXPECT_GT(s.newton_restarts, 0);
+      EXPECT_EQ(halfway, s.newton_restarts);
+    } else {
+      EXPECT_EQ(s.newton_restarts, 0);
+      EXPECT_EQ(halfway, 0);
+    }
+  }
+}
+
+TEST(CvodeIntegrator, PredictorRestartFractionOutsideItsRangeIsRefused) {
+  BouncingBall p;
+  for (double bad : {-0.1, 1.0, std::nan("")}) {
+    CvodeOptions o;
+    o.predictor_restart_fraction = bad;
+    try {
+      CvodeIntegrator cv(p, 0.0, VectorXd::Ones(1), VectorXd::Zero(1), o);
+      ADD_FAILURE() << "accepted predictor_restart_fraction " << bad;
+    } catch (const InvalidInput& e) {
+      EXPECT_NE(std::string(e.what()).find("options.predictor_restart_fraction"),
+                std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find("[0, 1)"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace

@@ -144,13 +144,28 @@ class FenceProblem : public SecondOrderProblem {
  public:
   long accepted_beyond_fence = 0;
   long refused = 0;
+  /// Every forces() call's x; each refusal's x, the last accepted x then, and the number of
+  /// forces() calls before it.
+  std::vector<double> evaluations;
+  struct Refusal {
+    double x, x_accepted;
+    size_t evaluations_before;
+  };
+  std::vector<Refusal> refusals;
+  double x_accepted = 0.1;  // the tests start at x = 0.1
   Eigen::Index num_dofs() const override { return 1; }
   Eigen::VectorXd masses_kg() const override { return Eigen::VectorXd::Ones(1); }
-  ForceStatus forces(double, const Eigen::Ref<const Eigen::VectorXd>&,
+  ForceStatus forces(double, const Eigen::Ref<const Eigen::VectorXd>& x,
                      const Eigen::Ref<const Eigen::VectorXd>&,
                      Eigen::Ref<Eigen::VectorXd> F) override {
+    evaluations.push_back(x[0]);
     F[0] = -9.81;
     return ForceStatus::ok;
+  }
+  /// Exact: the path x0 -> x1 leaves x >= 0 where it crosses 0.
+  double safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                       const Eigen::Ref<const Eigen::VectorXd>& x1) override {
+    return x1[0] >= 0 ? 1.0 : x0[0] / (x0[0] - x1[0]);
   }
   ForceStatus force_jacobians(double, const Eigen::Ref<const Eigen::VectorXd>&,
                               const Eigen::Ref<const Eigen::VectorXd>&, SparseMatrixD& K,
@@ -164,11 +179,13 @@ class FenceProblem : public SecondOrderProblem {
                   const Eigen::Ref<const Eigen::VectorXd>&) override {
     if (x[0] >= 0) return true;
     ++refused;
+    refusals.push_back({x[0], x_accepted, evaluations.size()});
     return false;
   }
   void on_step_accepted(double, const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>&) override {
     if (x[0] < 0) ++accepted_beyond_fence;
+    x_accepted = x[0];
   }
 };
 
@@ -179,11 +196,18 @@ class BouncingBall : public SecondOrderProblem {
   double k = 1e5, g = 9.81, limit_m = 0.05;
   long inadmissible_calls = 0;
   long accepted_inadmissible = 0;
+  /// Every forces() call's x, and the last accepted x before it.
+  struct Evaluation {
+    double x, x_accepted;
+  };
+  std::vector<Evaluation> evaluations;
+  double x_accepted = 1.0;  // the tests start at x = 1
   Eigen::Index num_dofs() const override { return 1; }
   Eigen::VectorXd masses_kg() const override { return Eigen::VectorXd::Ones(1); }
   ForceStatus forces(double, const Eigen::Ref<const Eigen::VectorXd>& x,
                      const Eigen::Ref<const Eigen::VectorXd>&,
                      Eigen::Ref<Eigen::VectorXd> F) override {
+    evaluations.push_back({x[0], x_accepted});
     if (x[0] < -limit_m) {
       ++inadmissible_calls;
       return ForceStatus::inadmissible;
@@ -205,6 +229,12 @@ class BouncingBall : public SecondOrderProblem {
   void on_step_accepted(double, const Eigen::Ref<const Eigen::VectorXd>& x,
                         const Eigen::Ref<const Eigen::VectorXd>&) override {
     if (x[0] < -limit_m) ++accepted_inadmissible;
+    x_accepted = x[0];
+  }
+  /// Exact: the path x0 -> x1 leaves the admissible set x >= -limit_m where it crosses it.
+  double safe_fraction(const Eigen::Ref<const Eigen::VectorXd>& x0,
+                       const Eigen::Ref<const Eigen::VectorXd>& x1) override {
+    return x1[0] >= -limit_m ? 1.0 : (x0[0] + limit_m) / (x0[0] - x1[0]);
   }
   double energy(double x, double v) const {
     return g * x + 0.5 * v * v + (x < 0 ? 0.5 * k * x * x : 0.0);
