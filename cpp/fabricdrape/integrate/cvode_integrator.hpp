@@ -78,7 +78,7 @@ struct CvodeOptions {
   /// Off: such a predictor fails the attempt, and CVODE cuts the step by
   /// convergence_failure_step_factor. Measured on Example 1 with self-collision (50 x 50,
   /// 2 s, four sphere radii): 2,641 steps in all against 4,095 off, and 3,234 with the
-  /// restart from y_a itself (fraction 0); Newton failures 690 against 1,459
+  /// restart from y_a itself (fraction 0); Newton failures 688 against 1,536
   /// (docs/engine.md, Integration).
   bool restart_inadmissible_predictors = true;
   /// In [0, 1): where on the safe part of the path a restart starts (0: y_a), here and for
@@ -89,7 +89,8 @@ struct CvodeOptions {
   /// matrix, from y_a + predictor_restart_fraction f (y_c - y_a), f the safe fraction of
   /// y_a -> y_c, before failing the attempt; that result is checked the same way. Measured on
   /// Example 1 with self-collision (two sphere radii, with the predictor restart): 1,068
-  /// steps against 1,254 off, 1,162 factorisations against 1,358 (docs/engine.md).
+  /// steps against 1,254 off, 1,162 factorisations against 1,358; both restarts, four radii:
+  /// 2,114 steps against 4,095 with neither (docs/engine.md).
   bool restart_refused_iterates = true;
   /// When a later Newton update cannot be evaluated, halve it up to 3 times before failing
   /// the attempt. Off by default: with the restart from y_a, Example 1 with self-collision
