@@ -14,7 +14,7 @@ struct Content {
   AdmissibleFn admissible;
   NewtonRecovery recovery;
   FailureFn on_failure;
-  N_Vector y_trial = nullptr;  // y_pred + ycor, the iterate being checked; the restart's y_a
+  N_Vector y_trial = nullptr;  // y_pred + ycor, the iterate being checked
   N_Vector ycor_ok = nullptr;  // the last correction at which the system could be evaluated
   long refusals = 0;
   long restarts = 0;
@@ -28,7 +28,7 @@ struct Content {
   void* ctest_data = nullptr;
   void* cvode_mem = nullptr;
   bool restarted = false;      // the iteration in progress started away from the predictor
-  N_Vector y_a = nullptr;      // the last accepted state, for a refused iterate's restart
+  N_Vector y_a = nullptr;      // the last accepted state, for restarts
   N_Vector y0 = nullptr;       // the predictor of the solve in progress
   bool have_ok = false;        // ycor_ok holds an evaluable correction of this attempt
   // The cause of the last evaluation failure of this attempt, if any.
@@ -63,24 +63,35 @@ int setup(SUNNonlinearSolver s, N_Vector y, void* mem) { return SUNNonlinSolSetu
 // Either changes only where the iteration starts or how far it steps, not the equations it
 // solves, and the converged iterate is still checked by solve() below. The failure is
 // passed on when neither recovers (CVODE then renews the Jacobian or shrinks the step).
+// A restart towards `target` (the predictor or a refused iterate): writes the last
+// accepted state y_a into c.y_a, counts the restart and returns r f, f the safe fraction of
+// y_a -> target and r = restart_fraction (0 if that is not in [0, 1)). The start is then
+// y_a + r f (target - y_a).
+double begin_restart(Content& c, N_Vector target) {
+  const NewtonRecovery& r = c.recovery;
+  r.last_accepted(c.y_a);
+  double f = r.restart_fraction * (r.safe_fraction ? r.safe_fraction(c.y_a, target) : 1.0);
+  if (!(f >= 0.0 && f < 1.0)) f = 0.0;
+  ++c.restarts;
+  c.restarted = true;
+  return f;
+}
+
 int sys_wrap(N_Vector ycor, N_Vector res, void* mem) {
   Content& c = *static_cast<Content*>(mem);
   const NewtonRecovery& r = c.recovery;
+  const bool at_start = N_VMaxNorm(ycor) == 0.0;  // at the BDF predictor y_p
   int flag = c.sys(ycor, res, c.cvode_mem);
-  const bool at_predictor = flag > 0 && N_VMaxNorm(ycor) == 0.0;
+  const bool at_predictor = flag > 0 && at_start;
   if (at_predictor && r.last_accepted && r.restart_predictors) {
-    r.last_accepted(c.y_trial);  // y_a
-    double f = r.restart_fraction * (r.safe_fraction ? r.safe_fraction(c.y_trial, c.y0) : 1.0);
-    if (!(f >= 0.0 && f < 1.0)) f = 0.0;
-    N_VLinearSum(1.0 - f, c.y_trial, f - 1.0, c.y0, ycor);  // y_s - y_p = (1 - f)(y_a - y_p)
-    ++c.restarts;
-    c.restarted = true;
+    const double f = begin_restart(c, c.y0);
+    N_VLinearSum(1.0 - f, c.y_a, f - 1.0, c.y0, ycor);  // y_s - y_p = (1 - f)(y_a - y_p)
     flag = c.sys(ycor, res, c.cvode_mem);
     if (flag > 0 && f > 0.0) {
-      N_VLinearSum(1.0, c.y_trial, -1.0, c.y0, ycor);  // y_a - y_p
+      N_VLinearSum(1.0, c.y_a, -1.0, c.y0, ycor);  // y_a - y_p
       flag = c.sys(ycor, res, c.cvode_mem);
     }
-  } else if (flag == 0 && N_VMaxNorm(ycor) == 0.0) {
+  } else if (flag == 0 && at_start) {
     c.restarted = false;  // (re)started at the predictor, e.g. CVODE's retry with a new Jacobian
   } else if (flag > 0 && c.have_ok && r.last_accepted && r.backtrack_updates) {
     for (int k = 0; k < kMaxBacktracks && flag > 0; ++k) {
@@ -155,13 +166,9 @@ int solve(SUNNonlinearSolver s, N_Vector y0, N_Vector ycor, N_Vector w, realtype
     if (ok) return SUN_NLS_SUCCESS;
     ++c.refusals;
     if (attempt == 0 && r.restart_refused && r.last_accepted) {
-      r.last_accepted(c.y_a);
-      double f = r.restart_fraction * (r.safe_fraction ? r.safe_fraction(c.y_a, c.y_trial) : 1.0);
-      if (!(f >= 0.0 && f < 1.0)) f = 0.0;
+      const double f = begin_restart(c, c.y_trial);
       N_VLinearSum(1.0 - f, c.y_a, f, c.y_trial, ycor);  // y_s = y_a + f (y_c - y_a)
       N_VLinearSum(1.0, ycor, -1.0, y0, ycor);         // ycor = y_s - y_p
-      ++c.restarts;
-      c.restarted = true;
       c.have_ok = false;
       continue;
     }
